@@ -1,0 +1,44 @@
+"""References a run is set beside: linear potential flow for prescribed sway (SPEC §8).
+
+The linear tank uses the SPH liquid's actual mass (the hydrostatic lattice is 0.5 %
+denser than rho0 on average at c0 = 10 sqrt(g d)), so the comparison is like for like.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import linear
+from .motion import Rest, SwayCosine, SwaySine
+
+
+def linear_tank_for(scene, liquid_mass: float | None = None, n_modes: int = 20) -> linear.LinearTank:
+    L, d = scene.tank.length, scene.liquid.fill_depth
+    rho = scene.liquid.rho if liquid_mass is None else liquid_mass / (L * d)
+    return linear.LinearTank(L, d, rho=rho, gravity=scene.liquid.gravity, n_modes=n_modes)
+
+
+def sway_reference(scene, motion, t, liquid_mass=None, probe_x=()):
+    """The linear response to the scene's horizontal motion at times ``t``, or None if
+    the motion is not a horizontal sway."""
+    tank = linear_tank_for(scene, liquid_mass)
+    t = np.asarray(t, dtype=float)
+    if isinstance(motion, SwayCosine):
+        return linear.sway_one_minus_cos(tank, t, motion.amplitude, motion.omega, probe_x=probe_x)
+    if isinstance(motion, SwaySine):
+        return linear.sway_sine(tank, t, motion.amplitude, motion.omega, probe_x=probe_x)
+    if isinstance(motion, Rest):
+        return None
+    kin = motion.kinematics(0.0)
+    if kin.phi == 0.0 and kin.omega == 0.0 and hasattr(motion, "accel_x"):
+        return linear.sway_response(tank, t, lambda s: motion.kinematics(float(s)).ax, probe_x=probe_x)
+    return None
+
+
+def surface_line(scene, motion, time: float, liquid_mass=None, n_points=97):
+    """The linear-theory free surface (x, y) at ``time`` for plots, or None."""
+    xs = np.linspace(0.0, scene.tank.length, n_points)
+    ref = sway_reference(scene, motion, np.array([0.0, time]), liquid_mass, probe_x=xs)
+    if ref is None:
+        return None
+    return xs, scene.liquid.fill_depth + ref.eta_probe[-1]

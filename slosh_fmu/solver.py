@@ -1,0 +1,297 @@
+"""The SPH liquid in the tank frame: state, time stepping, slosh load (SPEC §2-5).
+
+:class:`SPHSolver` holds the particle arrays and advances them with kick-drift-kick
+leapfrog (SPEC §2), split in two halves so that a coupled tank can be advanced in the
+same half-steps:
+
+1. :meth:`SPHSolver.kick_drift` (dt, phi at t+dt): half kick of velocity and density with
+   the rates at t, drift of positions (plus XSPH), the wall guard, then the interaction
+   forces at t+dt. These give the slosh load at t+dt, which depends on the liquid's state
+   only (SPEC §5): the tank can solve its acceleration at t+dt from it.
+2. :meth:`SPHSolver.complete` (dt, tank kinematics at t+dt): the frame terms (SPEC §3) give
+   the relative accelerations at t+dt, then the second half kick.
+
+Velocity-dependent terms at t+dt (continuity, Coriolis, viscosity, XSPH) are evaluated
+with the predicted velocity v* = v_{n+1/2} + dt/2 a_n, and the density with
+rho* = rho_{n+1/2} + dt/2 drho_n.
+
+The slosh load (eqs. 13-15) is computed by d'Alembert from the absolute accelerations
+and, independently, summed from the ghost forces (:meth:`SPHSolver.wall_load`).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .eos import density
+from .errors import SimulationDiverged
+from .forces import PairParams, evaluate
+from .frame import Kinematics, absolute_acceleration_sums, frame_terms, relative_acceleration, to_body, to_inertial
+from .boundaries import wall_guard
+from .neighbours import grid_for_tank
+from .scene import SPHConfig
+
+
+@dataclass
+class ParticleState:
+    """The fluid particles in tank coordinates (origin at the inner bottom-left corner):
+    positions (m), velocities relative to the tank (m/s, body components), densities
+    (kg/m^3), masses (kg/m)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    rho: np.ndarray
+    m: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.x.shape[0]
+
+    def copy(self) -> "ParticleState":
+        return ParticleState(*(a.copy() for a in (self.x, self.y, self.vx, self.vy, self.rho, self.m)))
+
+
+def hydrostatic_lattice(cfg: SPHConfig) -> ParticleState:
+    """Particles on the regular lattice of :class:`SPHConfig` (cell centres of nx x ny
+    cells filling the liquid rectangle exactly), at rest, with the hydrostatic pressure
+    p = rho0 g (d - y) and density from the inverted eq. 12; mass m = rho * dx_x * dx_y,
+    so that the initial state is the SPH-consistent hydrostatic equilibrium (SPEC §2)."""
+    dxx, dxy = cfg.dx_x, cfg.dx_y
+    xs = (np.arange(cfg.nx) + 0.5) * dxx
+    ys = (np.arange(cfg.ny) + 0.5) * dxy
+    X, Y = np.meshgrid(xs, ys, indexing="xy")
+    x = X.ravel().copy()
+    y = Y.ravel().copy()
+    p = cfg.rho0 * cfg.gravity * (cfg.fill_depth - y)
+    rho = np.array([density(pi, cfg.rho0, cfg.c0) for pi in p])
+    m = rho * dxx * dxy
+    z = np.zeros_like(x)
+    return ParticleState(x, y, z, z.copy(), rho, m)
+
+
+@dataclass
+class WallLoad:
+    """The force and torque of the tank on the liquid, body components, about C:
+    ``fx, fy`` (N/m), ``mz`` (N m/m); from the ghosts (:meth:`SPHSolver.wall_load`) or by
+    d'Alembert (:meth:`SPHSolver.dalembert_load`)."""
+
+    fx: float
+    fy: float
+    mz: float
+
+
+@dataclass
+class StepInfo:
+    """What one step did: its size, ghosts made, wall-guard reflections and the guard's
+    impulse on the liquid (body components, N s/m and N m s/m)."""
+
+    dt: float = 0.0
+    n_ghost: int = 0
+    n_guard: int = 0
+    guard_jx: float = 0.0
+    guard_jy: float = 0.0
+    guard_jm: float = 0.0
+
+
+class SPHSolver:
+    """Weakly-compressible SPH of the liquid in the tank's body frame (SPEC §2-5).
+
+    Parameters
+    ----------
+    config : the derived settings (:func:`slosh_fmu.scene.sph_config`).
+    state : initial particles; default the hydrostatic lattice.
+    kinematics : the tank's kinematics at t = 0.
+    """
+
+    def __init__(self, config: SPHConfig, state: ParticleState | None = None,
+                 kinematics: Kinematics = Kinematics(), time: float = 0.0):
+        self.cfg = config
+        self.state = state.copy() if state is not None else hydrostatic_lattice(config)
+        self.time = float(time)
+        self.step_count = 0
+        self.kin = kinematics
+        self.grid = grid_for_tank(config.length, config.height, config.support_radius)
+        self.total_guard = 0
+        n = self.state.n
+        self.rates = np.zeros((n, 7))
+        self.ax = np.zeros(n)
+        self.ay = np.zeros(n)
+        self.info = StepInfo()
+        self._vh = None
+        self._pred = None
+        self._rates_at(self.state.x, self.state.y, self.state.vx, self.state.vy,
+                       self.state.rho, kinematics.phi)
+        self._frame(kinematics, self.state.vx, self.state.vy)
+
+    # -- building blocks ---------------------------------------------------------------
+    def pair_params(self, phi: float) -> PairParams:
+        """The pair loops' scalars with gravity in body components at angle ``phi``."""
+        c = self.cfg
+        gxb, gyb = to_body(phi, 0.0, -c.gravity)
+        g = self.grid
+        return PairParams(c.kernel_id, c.h, c.support_radius, c.c0, c.rho0, c.viscosity,
+                          c.artificial_viscosity, c.delta_sph, gxb, gyb, g.xmin, g.ymin,
+                          g.cell, g.ncx, g.ncy)
+
+    def _rates_at(self, x, y, vx, vy, rho, phi):
+        out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
+                           self.cfg.noslip, self.pair_params(phi))
+        self.rates = out
+        self.info.n_ghost = ng
+        self._eval_v = (vx, vy)
+
+    def _frame(self, kin: Kinematics, vx, vy):
+        gx, gy, acx, acy, om, al = frame_terms(kin, self.cfg.gravity)
+        s = self.state
+        relative_acceleration(s.x - self.cfg.cm_x, s.y - self.cfg.cm_y, vx, vy,
+                              self.rates[:, 0], self.rates[:, 1], gx, gy, acx, acy, om, al,
+                              self.ax, self.ay)
+        self.kin = kin
+
+    # -- time stepping -------------------------------------------------------------------
+    def stable_dt(self) -> float:
+        """dt from the acoustic CFL, the force condition and the viscous condition (SPEC
+        §2), or the fixed dt of the scene."""
+        c = self.cfg
+        if c.dt > 0.0:
+            return c.dt
+        s = self.state
+        vmax = math.sqrt(float(np.max(s.vx * s.vx + s.vy * s.vy)))
+        amax = math.sqrt(float(np.max(self.ax * self.ax + self.ay * self.ay)))
+        dt = c.cfl * c.h / (c.c0 + vmax)
+        if amax > 0.0:
+            dt = min(dt, c.force_factor * math.sqrt(c.h / amax))
+        if c.viscosity > 0.0:
+            dt = min(dt, 0.125 * c.h * c.h * c.rho0 / c.viscosity)
+        return dt
+
+    def kick_drift(self, dt: float, phi_next: float) -> WallLoad:
+        """First half of a step: kick, drift, guard, interaction forces at t + dt.
+        Returns the ghost-summed load at t + dt (body components)."""
+        s, r, c = self.state, self.rates, self.cfg
+        h = 0.5 * dt
+        vxh = s.vx + h * self.ax
+        vyh = s.vy + h * self.ay
+        rhoh = s.rho + h * r[:, 2]
+        s.x += dt * (vxh + c.xsph * r[:, 3])
+        s.y += dt * (vyh + c.xsph * r[:, 4])
+        margin = 1e-6 * c.dx
+        n_g, jx, jy, jm = wall_guard(s.x, s.y, vxh, vyh, s.m, c.length, c.height, c.cm_x, c.cm_y, margin)
+        self.info = StepInfo(dt=dt, n_guard=n_g, guard_jx=jx, guard_jy=jy, guard_jm=jm)
+        self.total_guard += n_g
+        vxp = vxh + h * self.ax
+        vyp = vyh + h * self.ay
+        rhop = rhoh + h * r[:, 2]
+        self._vh = (vxh, vyh, rhoh)
+        self._rates_at(s.x, s.y, vxp, vyp, rhop, phi_next)
+        self.info.dt = dt
+        return self.wall_load()
+
+    def complete(self, dt: float, kin_next: Kinematics) -> None:
+        """Second half of a step: frame terms with the tank's kinematics at t + dt, then
+        the second half kick; time and step count advance."""
+        vxh, vyh, rhoh = self._vh
+        vxp, vyp = self._eval_v
+        self._frame(kin_next, vxp, vyp)
+        h = 0.5 * dt
+        s = self.state
+        s.vx = vxh + h * self.ax
+        s.vy = vyh + h * self.ay
+        s.rho = rhoh + h * self.rates[:, 2]
+        self.time += dt
+        self.step_count += 1
+        self._vh = None
+
+    def step(self, dt: float, kin_next: Kinematics) -> None:
+        """One whole step under prescribed tank kinematics at t + dt."""
+        self.kick_drift(dt, kin_next.phi)
+        self.complete(dt, kin_next)
+
+    # -- loads and diagnostics -------------------------------------------------------------
+    def wall_load(self) -> WallLoad:
+        """F'_C and M_C summed from the ghosts' forces on the fluid (SPEC §5 check)."""
+        s, r = self.state, self.rates
+        fx = float(np.sum(r[:, 5]))
+        fy = float(np.sum(r[:, 6]))
+        mz = float(np.sum((s.x - self.cfg.cm_x) * r[:, 6] - (s.y - self.cfg.cm_y) * r[:, 5]))
+        return WallLoad(fx, fy, mz)
+
+    def dalembert_load(self) -> WallLoad:
+        """Eqs. 13-14: F'_C = sum m a_abs - sum m g', M_C likewise (body components)."""
+        s, c, kin = self.state, self.cfg, self.kin
+        gx, gy, acx, acy, om, al = frame_terms(kin, c.gravity)
+        xb = s.x - c.cm_x
+        yb = s.y - c.cm_y
+        vx, vy = self._eval_v
+        sx, sy, sm = absolute_acceleration_sums(s.m, xb, yb, vx, vy, self.ax, self.ay, acx, acy, om, al)
+        mt = float(np.sum(s.m))
+        mgx = float(np.sum(s.m * xb))
+        mgy = float(np.sum(s.m * yb))
+        return WallLoad(sx - mt * gx, sy - mt * gy, sm - (mgx * gy - mgy * gx))
+
+    def slosh_load(self) -> tuple[float, float, float]:
+        """The slosh force and torque on the tank (eq. 15), inertial components, about C:
+        F_L = -A F'_C, M_L = -M_C (per unit width)."""
+        load = self.dalembert_load()
+        fx, fy = to_inertial(self.kin.phi, -load.fx, -load.fy)
+        return fx, fy, -load.mz
+
+    def liquid_mass(self) -> float:
+        return float(np.sum(self.state.m))
+
+    def absolute_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each particle's absolute velocity, body components: A^T v_C + omega k x r' + v_r."""
+        s, c, k = self.state, self.cfg, self.kin
+        vcx, vcy = to_body(k.phi, k.vx, k.vy)
+        return vcx - k.omega * (s.y - c.cm_y) + s.vx, vcy + k.omega * (s.x - c.cm_x) + s.vy
+
+    def liquid_momentum(self) -> tuple[float, float]:
+        """The liquid's linear momentum in the inertial frame (N s/m)."""
+        ux, uy = self.absolute_velocity()
+        m = self.state.m
+        return to_inertial(self.kin.phi, float(np.sum(m * ux)), float(np.sum(m * uy)))
+
+    def kinetic_energy(self) -> float:
+        """The liquid's kinetic energy in the inertial frame (J/m)."""
+        ux, uy = self.absolute_velocity()
+        return 0.5 * float(np.sum(self.state.m * (ux * ux + uy * uy)))
+
+    def density_error_max(self) -> float:
+        """max |rho/rho0 - 1|."""
+        return float(np.max(np.abs(self.state.rho / self.cfg.rho0 - 1.0)))
+
+    def volume(self) -> float:
+        """Sum m/rho (m^2 per unit width)."""
+        return float(np.sum(self.state.m / self.state.rho))
+
+    def check_health(self) -> None:
+        """Raise :class:`SimulationDiverged` naming the check, the time and the value if the
+        state shows a blow-up: non-finite values, density deviation beyond the limit, a
+        particle outside the tank."""
+        s, c = self.state, self.cfg
+        for name in ("x", "y", "vx", "vy", "rho"):
+            a = getattr(s, name)
+            if not np.all(np.isfinite(a)):
+                raise SimulationDiverged(self.time, f"non-finite {name}", float(np.sum(~np.isfinite(a))), "count of particles")
+        err = self.density_error_max()
+        if err > c.density_error_limit:
+            raise SimulationDiverged(self.time, "max |rho/rho0 - 1|", err, f"limit {c.density_error_limit}")
+        outside = int(np.sum((s.x < 0) | (s.x > c.length) | (s.y < 0) | (s.y > c.height)))
+        if outside:
+            raise SimulationDiverged(self.time, "particles outside the tank", outside)
+
+    # -- state for rollback ----------------------------------------------------------------
+    def snapshot(self) -> dict:
+        """Everything needed to resume bit-identically (arrays copied)."""
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid")})
+
+    def restore(self, snap: dict) -> None:
+        """Return to a :meth:`snapshot` (the snapshot stays usable)."""
+        self.__dict__.update(copy.deepcopy(snap))
