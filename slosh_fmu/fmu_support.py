@@ -712,3 +712,15 @@ class RigidTankModel:
         q, qd, t = state
         self.state = RigidBodyState(q.copy(), qd.copy())
         self.time = t
+
+
+def kinematics_from(values: dict):
+    """The :class:`~slosh_fmu.frame.Kinematics` of the inputs ``x, y, phi, vx, vy, omega,
+    ax, ay, alpha`` in ``values``."""
+    from .frame import Kinematics
+    return Kinematics(*(float(values[n]) for n, _, _ in KINEMATIC_INPUTS))
+
+
+def non_finite(values: dict, names) -> dict:
+    """The entries of ``values`` among ``names`` that are not finite numbers."""
+    return {n: values[n] for n in names if not math.isfinite(values[n])}

@@ -73,8 +73,9 @@ PRESETS = {
     "paper": dict(kernel="gaussian", h_over_dx=1.3, xsph=0.3, artificial_viscosity=0.0,
                   delta_sph=0.0, wall="free-slip"),
     # What the field relies on for clean pressure: Wendland C2, delta-SPH, a little
-    # artificial viscosity, no XSPH.
-    "clean": dict(kernel="wendland-c2", h_over_dx=1.3, xsph=0.0, artificial_viscosity=0.01,
+    # artificial viscosity, no XSPH. h = 1.5 dx: at 1.3 dx (about 21 neighbours) the
+    # inviscid case A grows an interior instability after ~1 s; 1.45 dx is stable.
+    "clean": dict(kernel="wendland-c2", h_over_dx=1.5, xsph=0.0, artificial_viscosity=0.01,
                   delta_sph=0.1, wall="free-slip"),
 }
 

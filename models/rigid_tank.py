@@ -1,0 +1,198 @@
+"""RigidTank: the tank, its joint and its loads as an FMI 2.0 co-simulation slave (issue 4).
+
+Inputs: the slosh force and torque ``slosh_Fx, slosh_Fy, slosh_Mz`` and applied loads
+``ext_Fx, ext_Fy, ext_Mz`` (inertial, about the centre of mass); outputs: the kinematics
+``x, y, phi, vx, vy, omega, ax, ay, alpha`` (the slosh FMU's input names, so that
+same-named variables connect) and the constraint reactions ``reaction_Fx, reaction_Fy,
+reaction_Mz``. The accelerations and reactions depend on the inputs at the same instant
+(they are recomputed whenever an input is set); positions and velocities do not. A
+built-in push ``push_amplitude * sin(push_omega * t)`` along x lets paper case C run in any
+importer. Variables, units and defaults: ``RIGID_TANK_VARIABLES`` of
+``slosh_fmu/fmu_support.py``; the physics: ``RigidTankModel`` there (the core's
+kick-drift-kick with the inputs held over a step).
+
+``python build_fmu.py`` turns this script into ``RigidTank.fmu``; inside the FMU it imports
+the bundled copy of slosh_fmu that ``slosh_fmu_bundle.txt`` names. Status codes as the slosh
+FMU: a failed or refused step returns Discard and logs why, bad parameters raise at
+exitInitializationMode with a message naming the parameter, its value and what is allowed.
+"""
+
+import importlib
+import math
+import pickle
+import sys
+import traceback
+from pathlib import Path
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
+
+BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
+
+
+def load_support(resources):
+    """The bundled package's ``fmu_support`` and its version, imported from the FMU's
+    resources folder after installing the content-keyed numba cache; outside an FMU
+    (``resources`` None) the installed ``slosh_fmu``."""
+    if resources is None:
+        name = "slosh_fmu"
+    else:
+        res = str(Path(resources))
+        name = (Path(res) / BUNDLE_NAME_FILE).read_text().strip()
+        if res not in sys.path:
+            sys.path.insert(0, res)
+    support = importlib.import_module(name + ".fmu_support")
+    support.install_cache_locator()
+    return support, importlib.import_module(name).__version__
+
+
+class RigidTank(Fmi2Slave):
+    """The rigid-tank FMU's slave: FMI glue around ``fmu_support.RigidTankModel``."""
+
+    author = "slosh-fmu"
+    description = ("Rigid tank in plane motion with a joint (prismatic-x, revolute, free), "
+                   "driven by slosh and applied loads and a built-in harmonic push")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=0.005)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._support, self.version = load_support(self.resources)
+        specs = self._support.RIGID_TANK_VARIABLES
+        self._values = self._support.start_values(specs)
+        self._inputs = tuple(s.name for s in specs if s.causality == "input")
+        self._params = tuple(s.name for s in specs if s.causality == "parameter")
+        self._model = None
+        self._built_from = None
+        self._outputs = None
+        self._t0 = 0.0
+        self._mode = "instantiated"
+        self._support.register_variables(self, specs, self._getter, self._setter)
+
+    # -- variables ---------------------------------------------------------------------
+    def _getter(self, name):
+        if name in self._values:
+            return lambda: self._values[name]
+        return lambda: self._output(name)
+
+    def _setter(self, name):
+        return lambda value: self._set(name, value)
+
+    def _set(self, name, value):
+        if name in self._params and self._mode == "running":
+            self.log(f"parameter {name} is fixed after initialisation; {name} = {value!r} "
+                     "ignored", Fmi2Status.warning)
+            return
+        self._values[name] = value
+        self._outputs = None   # accelerations and reactions follow the inputs at once
+
+    def _held_loads(self):
+        return tuple(float(self._values[n]) for n in self._inputs)
+
+    def _output(self, name):
+        try:
+            if self._mode == "initialization" and self._stale():
+                self._build()
+            if self._model is None:
+                return 0.0
+            if self._outputs is None:
+                self._outputs = self._model.outputs(self._held_loads())
+            return float(self._outputs[name])
+        except Exception as exc:  # the FMI boundary: log, never raise into the host
+            self.log(f"output {name} could not be computed: {type(exc).__name__}: {exc}",
+                     Fmi2Status.error)
+            return math.nan
+
+    # -- model ---------------------------------------------------------------------------
+    def _signature(self):
+        return tuple(self._values[n] for n in self._params) + (self._t0,)
+
+    def _stale(self):
+        return self._model is None or self._built_from != self._signature()
+
+    def _build(self):
+        sup = self._support
+        self._model = None
+        self._outputs = None
+        self._model = sup.RigidTankModel(sup.rigid_setup(self._values), self._t0)
+        self._built_from = self._signature()
+
+    # -- FMI calls -----------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._t0 = float(start_time)
+
+    def enter_initialization_mode(self):
+        self._mode = "initialization"
+
+    def exit_initialization_mode(self):
+        try:
+            if self._stale():
+                self._build()
+        except Exception as exc:
+            kind = "parameters refused" if isinstance(exc, ValueError) else "initialisation failed"
+            msg = f"RigidTank {kind}: {exc}"
+            self.log(msg + ("" if isinstance(exc, ValueError) else "\n" + traceback.format_exc()),
+                     Fmi2Status.error)
+            raise self._support.ParameterError(msg) from None
+        self._mode = "running"
+
+    def do_step(self, current_time, step_size):
+        try:
+            return self._do_step(current_time, step_size)
+        except Exception as exc:  # the FMI boundary: log, never raise into the host
+            self.log(f"doStep at t = {current_time!r} failed unexpectedly: "
+                     f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}", Fmi2Status.error)
+            return False
+
+    def _do_step(self, t, H):
+        sup = self._support
+        if self._mode != "running" or self._model is None:
+            return self._discard(f"doStep at t = {t!r} before initialisation; step refused")
+        if not (math.isfinite(H) and H > 0.0 and math.isfinite(t)):
+            return self._discard(f"doStep(t = {t!r}, H = {H!r}): t must be finite and H a "
+                                 "finite number > 0; step refused")
+        bad = sup.non_finite(self._values, self._inputs)
+        if bad:
+            return self._discard(f"doStep at t = {t!r}: non-finite input(s) {bad}; step "
+                                 "refused, the tank stays at t")
+        outcome = self._model.advance(t, H, self._held_loads())
+        self._outputs = None
+        if not outcome.ok:
+            return self._discard(outcome.message)
+        return True
+
+    def _discard(self, msg):
+        self.log(msg, Fmi2Status.discard)
+        return False
+
+    # -- FMU state -------------------------------------------------------------------------
+    def _get_fmu_state(self):
+        return {"values": dict(self._values), "mode": self._mode, "t0": self._t0,
+                "built_from": self._built_from,
+                "model": None if self._model is None else self._model.get_state()}
+
+    def _set_fmu_state(self, state):
+        try:
+            self._values = dict(state["values"])
+            self._t0 = state["t0"]
+            if state["model"] is None:
+                self._model = None
+            else:
+                if self._stale():
+                    self._build()
+                self._model.set_state(state["model"])
+            self._built_from = state["built_from"]
+            self._mode = state["mode"]
+            self._outputs = None
+        except Exception as exc:
+            msg = f"setFMUstate failed: {type(exc).__name__}: {exc}"
+            self.log(msg + "\n" + traceback.format_exc(), Fmi2Status.error)
+            raise RuntimeError(msg) from None
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        return pickle.loads(state)

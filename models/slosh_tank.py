@@ -1,0 +1,210 @@
+"""SloshTank: the liquid in a moving rigid tank as an FMI 2.0 co-simulation slave (issue 4).
+
+Inputs: the tank's centre-of-mass kinematics ``x, y, phi, vx, vy, omega, ax, ay, alpha``
+(inertial frame); outputs: the slosh force and torque ``slosh_Fx, slosh_Fy, slosh_Mz``, their
+step averages ``slosh_*_mean``, surface elevations and diagnostics. The variables, units and
+defaults are the table ``SLOSH_TANK_VARIABLES`` of ``slosh_fmu/fmu_support.py``; the physics
+is the model its ``fidelity`` names (``SPHSloshModel``).
+
+``python build_fmu.py`` turns this script into ``SloshTank.fmu``. Inside the FMU it runs from
+the resources folder, next to a bundled copy of the slosh_fmu package whose name
+``slosh_fmu_bundle.txt`` gives; it imports that copy, never an installed one. Keep numba
+kernels out of this file: pythonfmu executes it twice, and a ``cache=True`` kernel defined
+here crashed the host at instantiation.
+
+Status codes: a step that fails (blow-up after the retries, non-finite inputs, a step
+before initialisation) returns Discard and logs why; the instance then stays at the step's
+start and keeps working. Bad parameters raise at exitInitializationMode (pythonfmu turns
+any exception into fmi2Fatal); the message names the parameter, its value and what is
+allowed. No other exception leaves this class.
+"""
+
+import importlib
+import math
+import pickle
+import sys
+import traceback
+from pathlib import Path
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
+
+BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
+
+
+def load_support(resources):
+    """The bundled package's ``fmu_support`` and its version, imported from the FMU's
+    resources folder after installing the content-keyed numba cache; outside an FMU
+    (``resources`` None) the installed ``slosh_fmu``."""
+    if resources is None:
+        name = "slosh_fmu"
+    else:
+        res = str(Path(resources))
+        name = (Path(res) / BUNDLE_NAME_FILE).read_text().strip()
+        if res not in sys.path:
+            sys.path.insert(0, res)
+    support = importlib.import_module(name + ".fmu_support")
+    support.install_cache_locator()
+    return support, importlib.import_module(name).__version__
+
+
+class SloshTank(Fmi2Slave):
+    """The slosh FMU's slave: FMI glue around a ``SloshModel`` of ``fmu_support``."""
+
+    author = "slosh-fmu"
+    description = ("Liquid sloshing in a rigid tank (2D weakly-compressible SPH in the tank "
+                   "frame, Zhang & Liu 2020): tank kinematics in, slosh force and torque out")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=0.005)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._support, self.version = load_support(self.resources)
+        specs = self._support.SLOSH_TANK_VARIABLES
+        self._values = self._support.start_values(specs)
+        self._inputs = tuple(s.name for s in specs if s.causality == "input")
+        self._params = tuple(s.name for s in specs if s.causality == "parameter")
+        self._integers = {s.name for s in specs if s.type == "Integer"}
+        self._model = None
+        self._setup = None
+        self._built_from = None
+        self._t0 = 0.0
+        self._mode = "instantiated"
+        self._failure = None
+        self._support.register_variables(self, specs, self._getter, self._setter)
+
+    # -- variables ---------------------------------------------------------------------
+    def _getter(self, name):
+        if name in self._values:
+            return lambda: self._values[name]
+        return lambda: self._output(name)
+
+    def _setter(self, name):
+        return lambda value: self._set(name, value)
+
+    def _set(self, name, value):
+        if name in self._params and self._mode == "running":
+            self.log(f"parameter {name} is fixed after initialisation; {name} = {value!r} "
+                     "ignored", Fmi2Status.warning)
+            return
+        self._values[name] = value
+
+    def _output(self, name):
+        try:
+            if self._mode == "initialization" and self._stale():
+                self._build()
+            if self._model is None:
+                return 0 if name in self._integers else 0.0
+            with self._support.numba_threads(self._setup.num_threads):
+                return self._model.outputs()[name]
+        except Exception as exc:  # the FMI boundary: log, never raise into the host
+            self.log(f"output {name} could not be computed: {type(exc).__name__}: {exc}",
+                     Fmi2Status.error)
+            return 0 if name in self._integers else math.nan
+
+    # -- model ---------------------------------------------------------------------------
+    def _signature(self):
+        return tuple(self._values[n] for n in self._params + self._inputs) + (self._t0,)
+
+    def _stale(self):
+        return self._model is None or self._built_from != self._signature()
+
+    def _build(self):
+        """(Re)build the model from the parameters and the inputs (the initial kinematics)."""
+        sup = self._support
+        self._model = None
+        self._setup = sup.slosh_setup(self._values)
+        bad = sup.non_finite(self._values, self._inputs)
+        if bad:
+            raise sup.ParameterError(f"initial input(s) {bad} are not finite")
+        with sup.numba_threads(self._setup.num_threads):
+            self._model = sup.make_slosh_model(self._setup, sup.kinematics_from(self._values),
+                                               self._t0)
+        self._built_from = self._signature()
+
+    # -- FMI calls -----------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._t0 = float(start_time)
+
+    def enter_initialization_mode(self):
+        self._mode = "initialization"
+
+    def exit_initialization_mode(self):
+        try:
+            if self._stale():
+                self._build()
+        except Exception as exc:
+            kind = "parameters refused" if isinstance(exc, ValueError) else "initialisation failed"
+            msg = f"SloshTank {kind}: {exc}"
+            self.log(msg + ("" if isinstance(exc, ValueError) else "\n" + traceback.format_exc()),
+                     Fmi2Status.error)
+            raise self._support.ParameterError(msg) from None
+        self._mode = "running"
+
+    def do_step(self, current_time, step_size):
+        try:
+            return self._do_step(current_time, step_size)
+        except Exception as exc:  # the FMI boundary: log, never raise into the host
+            self._failure = f"{type(exc).__name__}: {exc}"
+            self.log(f"doStep at t = {current_time!r} failed unexpectedly: {self._failure}\n"
+                     f"{traceback.format_exc()}", Fmi2Status.error)
+            return False
+
+    def _do_step(self, t, H):
+        sup = self._support
+        if self._mode != "running" or self._model is None:
+            return self._discard(f"doStep at t = {t!r} before initialisation; step refused")
+        if self._failure is not None:
+            return self._discard(f"doStep refused: the instance failed earlier "
+                                 f"({self._failure}); restore a saved FMU state")
+        if not (math.isfinite(H) and H > 0.0 and math.isfinite(t)):
+            return self._discard(f"doStep(t = {t!r}, H = {H!r}): t must be finite and H a "
+                                 "finite number > 0; step refused")
+        bad = sup.non_finite(self._values, self._inputs)
+        if bad:
+            return self._discard(f"doStep at t = {t!r}: non-finite input(s) {bad}; step "
+                                 "refused, the liquid stays at t")
+        with sup.numba_threads(self._setup.num_threads):
+            outcome = self._model.advance(t, H, sup.kinematics_from(self._values))
+        if not outcome.ok:
+            return self._discard(outcome.message)
+        if outcome.retries:
+            self.log(f"step from t = {t!r} needed the SPH step halved {outcome.retries} "
+                     "time(s)", Fmi2Status.warning)
+        return True
+
+    def _discard(self, msg):
+        self.log(msg, Fmi2Status.discard)
+        return False
+
+    # -- FMU state: the whole model (particle arrays, time, counters), not only scalars ---
+    def _get_fmu_state(self):
+        return {"values": dict(self._values), "mode": self._mode, "t0": self._t0,
+                "failure": self._failure, "built_from": self._built_from,
+                "model": None if self._model is None else self._model.get_state()}
+
+    def _set_fmu_state(self, state):
+        try:
+            self._values = dict(state["values"])
+            self._t0 = state["t0"]
+            if state["model"] is None:
+                self._model = None
+            else:
+                if self._stale():
+                    self._build()
+                self._model.set_state(state["model"])
+            self._built_from = state["built_from"]
+            self._mode = state["mode"]
+            self._failure = state["failure"]
+        except Exception as exc:
+            msg = f"setFMUstate failed: {type(exc).__name__}: {exc}"
+            self.log(msg + "\n" + traceback.format_exc(), Fmi2Status.error)
+            raise RuntimeError(msg) from None
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        return pickle.loads(state)
