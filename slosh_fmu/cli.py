@@ -54,10 +54,16 @@ def _run(args) -> int:
         numba.set_num_threads(args.threads)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from .report import report_prescribed
-    from .simulate import simulate
-    result = simulate(scene, duration=args.duration, progress=not args.no_progress)
-    files = report_prescribed(scene, result, out)
+    if scene.body is not None:  # a coupled scene: the paper's monolithic solver
+        from .monolithic import simulate_coupled
+        from .report import report_coupled
+        result = simulate_coupled(scene, duration=args.duration, progress=not args.no_progress)
+        files = report_coupled(scene, result, out)
+    else:
+        from .report import report_prescribed
+        from .simulate import simulate
+        result = simulate(scene, duration=args.duration, progress=not args.no_progress)
+        files = report_prescribed(scene, result, out)
     print(f"{scene.name}: {result.message}; {result.particle_count} particles, {result.steps} steps, "
           f"{result.wall_time:.1f} s wall")
     for f in files:

@@ -64,8 +64,7 @@ class PairParams(NamedTuple):
     ncy: int
 
 
-@nb.njit(cache=True, parallel=True)
-def velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
+def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
     """First pass (eq. 7): velocity gradient G (n, 4) = (Gxx, Gxy, Gyx, Gyy) per fluid slot."""
     n = xs.shape[0]
     inv = 1.0 / pp.cell
@@ -103,8 +102,7 @@ def velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
         out[i, 3] = gyy
 
 
-@nb.njit(cache=True, parallel=True)
-def interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
+def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
     """Second pass: the rates of every fluid slot, written into ``out`` (n, 7):
     (fx, fy, drho, xsph_x, xsph_y, wall_fx, wall_fy).
 
@@ -202,6 +200,16 @@ def interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
         out[i, 6] = mi * wfy
 
 
+# Each pair loop is compiled twice: threaded (prange over particles) and serial. Below
+# PARALLEL_MIN_PARTICLES the threads' start-up and join cost more than they save (and an
+# oversubscribed machine stalls them badly), so small problems take the serial one.
+PARALLEL_MIN_PARTICLES = 4000
+velocity_gradient = nb.njit(cache=True, parallel=True)(_velocity_gradient)
+velocity_gradient_serial = nb.njit(cache=True)(_velocity_gradient)
+interactions = nb.njit(cache=True, parallel=True)(_interactions)
+interactions_serial = nb.njit(cache=True)(_interactions)
+
+
 @nb.njit(cache=True)
 def tait_pressures(rho, rho0, c0, out):
     """Eq. 12 for every particle."""
@@ -213,14 +221,14 @@ def tait_pressures(rho, rho0, c0, out):
 
 
 @nb.njit(cache=True)
-def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp):
+def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
     """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
     particle, in input order, as an (n, 7) array (see :func:`interactions`), and the
     number of ghosts made.
 
     Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
     together; data gathered in cell order; the strain-rate pass if mu > 0; the
-    interaction pass; rates scattered back.
+    interaction pass (threaded if ``parallel``); rates scattered back.
     """
     n = x.shape[0]
     p = np.empty(n)
@@ -267,7 +275,10 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp):
     eps = np.zeros((nt, 3))
     if pp.mu > 0.0:
         grad_s = np.zeros((nt, 4))
-        velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
+        if parallel:
+            velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
+        else:
+            velocity_gradient_serial(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
         grad = np.empty((n, 4))
         for k in range(nt):
             o = order[k]
@@ -283,7 +294,10 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp):
             eps[k, 1] = gk[1] + gk[2]
             eps[k, 2] = gk[3] - gk[0]
     out_s = np.zeros((nt, 7))
-    interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s)
+    if parallel:
+        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s)
+    else:
+        interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s)
     out = np.empty((n, 7))
     for k in range(nt):
         o = order[k]

@@ -6,6 +6,8 @@ denser than rho0 on average at c0 = 10 sqrt(g d)), so the comparison is like for
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import linear
@@ -42,3 +44,18 @@ def surface_line(scene, motion, time: float, liquid_mass=None, n_points=97):
     if ref is None:
         return None
     return xs, scene.liquid.fill_depth + ref.eta_probe[-1]
+
+
+def coupled_references(scene, t, liquid_mass: float, n_modes: int = 20) -> dict:
+    """For a tank on a frictionless floor pushed by F0 sin(omega t): the fully filled
+    model (liquid moving rigidly, x'' = F/(m + m_liq)) and the linear equivalent
+    mechanical model (SPEC §8), at times ``t``. Keys x_rigid, vx_rigid, x_linear,
+    vx_linear (m, m/s)."""
+    from .loads import HarmonicPush
+    body = scene.body or {}
+    push = HarmonicPush(body.get("push_amplitude", 0.0), body.get("push_omega", math.pi))
+    m = float(body["mass"])
+    t = np.asarray(t, dtype=float)
+    rigid = linear.rigid_sine_response(m + liquid_mass, t, push.amplitude, push.omega)
+    emm = linear.coupled_emm(linear_tank_for(scene, liquid_mass, n_modes), m, t, push.force_x)
+    return {"x_rigid": rigid.x, "vx_rigid": rigid.vx, "x_linear": emm.x, "vx_linear": emm.vx}

@@ -42,3 +42,48 @@ def report_prescribed(scene, result, out: Path) -> list[Path]:
                                              fill_depth=scene.liquid.fill_depth, reference=reference,
                                              title=scene.name))
     return files
+
+
+def with_columns(table, columns: dict):
+    """A copy of a structured array with extra float columns appended."""
+    import numpy as np
+    names = table.dtype.names + tuple(c for c in columns if c not in table.dtype.names)
+    out = np.zeros(len(table), dtype=[(n, "f8") for n in names])
+    for n in table.dtype.names:
+        out[n] = table[n]
+    for n, v in columns.items():
+        out[n] = v
+    return out
+
+
+def report_coupled(scene, result, out: Path) -> list[Path]:
+    """timeseries.csv with x_rigid, vx_rigid, x_linear, vx_linear; displacement and
+    velocity against both comparison models and the part sloshing adds; snapshots."""
+    from .references import coupled_references
+    out = Path(out)
+    t = result.table["time"]
+    refs = coupled_references(scene, t, result.liquid_mass)
+    table = with_columns(result.table, refs)
+    result.table = table
+    files = [out / "timeseries.csv"]
+    result.to_csv(files[0])
+    series = {"x": [(t, refs["x_rigid"], "fully filled (rigid liquid)"), (t, refs["x_linear"], "linear mechanical model")],
+              "vx": [(t, refs["vx_rigid"], "fully filled (rigid liquid)"), (t, refs["vx_linear"], "linear mechanical model")]}
+    labels = {"x": "tank x (m)", "vx": "tank vx (m/s)", "slosh_Fx": "slosh Fx (N/m)"}
+    files.append(plots.plot_histories(table, out / "tank_motion.png", columns=("x", "vx"), reference=series,
+                                      ylabels=labels, title=scene.name))
+    diff = with_columns(table, {"dx_slosh": table["x"] - refs["x_rigid"],
+                                "dvx_slosh": table["vx"] - refs["vx_rigid"]})
+    lin = {"dx_slosh": [(t, refs["x_linear"] - refs["x_rigid"], "linear mechanical model")],
+           "dvx_slosh": [(t, refs["vx_linear"] - refs["vx_rigid"], "linear mechanical model")]}
+    files.append(plots.plot_histories(diff, out / "sloshing_part.png", columns=("dx_slosh", "dvx_slosh"),
+                                      reference=lin, ylabels={"dx_slosh": "x - x_rigid (m)",
+                                                              "dvx_slosh": "vx - vx_rigid (m/s)"},
+                                      title=f"{scene.name}: what sloshing adds"))
+    files.append(plots.plot_histories(table, out / "force.png", columns=("slosh_Fx", "eta_left"),
+                                      ylabels=labels, title=scene.name))
+    if result.snapshots:
+        files.append(plots.plot_snapshots(result.snapshots, scene.tank.length, scene.tank.height,
+                                          out / "snapshots.png", fill_depth=scene.liquid.fill_depth,
+                                          title=scene.name))
+    return files

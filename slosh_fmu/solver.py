@@ -30,7 +30,7 @@ import numpy as np
 
 from .eos import density
 from .errors import SimulationDiverged
-from .forces import PairParams, evaluate
+from .forces import PARALLEL_MIN_PARTICLES, PairParams, evaluate
 from .frame import Kinematics, absolute_acceleration_sums, frame_terms, relative_acceleration, to_body, to_inertial
 from .boundaries import wall_guard
 from .neighbours import grid_for_tank
@@ -118,6 +118,8 @@ class SPHSolver:
         self.step_count = 0
         self.kin = kinematics
         self.grid = grid_for_tank(config.length, config.height, config.support_radius)
+        #: threaded pair loops (numba prange) when there are enough particles to pay
+        self.parallel = self.state.n >= PARALLEL_MIN_PARTICLES and nb.get_num_threads() > 1
         self.total_guard = 0
         n = self.state.n
         self.rates = np.zeros((n, 7))
@@ -142,7 +144,7 @@ class SPHSolver:
 
     def _rates_at(self, x, y, vx, vy, rho, phi):
         out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                           self.cfg.noslip, self.pair_params(phi))
+                           self.cfg.noslip, self.pair_params(phi), self.parallel)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)
@@ -209,6 +211,20 @@ class SPHSolver:
         self.step_count += 1
         self._vh = None
 
+    def reframe(self, kin: Kinematics) -> None:
+        """Recompute the relative accelerations at the current time for new tank
+        kinematics (same interaction forces): used when the tank's acceleration at t is
+        solved from the slosh load at t (monolithic coupling)."""
+        self._frame(kin, *self._eval_v)
+
+    def shift_frame_velocity(self, dvx: float, dvy: float, domega: float) -> None:
+        """The tank's velocity jumped by (dvx, dvy) (body components) and its rate by
+        domega: keep every particle's absolute velocity by shifting the relative ones,
+        v_r -= dv_C + domega k x r'."""
+        s, c = self.state, self.cfg
+        s.vx -= dvx - domega * (s.y - c.cm_y)
+        s.vy -= dvy + domega * (s.x - c.cm_x)
+
     def step(self, dt: float, kin_next: Kinematics) -> None:
         """One whole step under prescribed tank kinematics at t + dt."""
         self.kick_drift(dt, kin_next.phi)
@@ -242,6 +258,21 @@ class SPHSolver:
         load = self.dalembert_load()
         fx, fy = to_inertial(self.kin.phi, -load.fx, -load.fy)
         return fx, fy, -load.mz
+
+    def potential_energy(self) -> float:
+        """Gravity's potential energy of the liquid, inertial frame, zero at y = 0 (J/m)."""
+        s, c, k = self.state, self.cfg, self.kin
+        sn, cs = math.sin(k.phi), math.cos(k.phi)
+        y_abs = k.y + sn * (s.x - c.cm_x) + cs * (s.y - c.cm_y)
+        return c.gravity * float(np.sum(s.m * y_abs))
+
+    def compression_energy(self) -> float:
+        """The Tait liquid's stored elastic energy sum m u(rho), u = int p/rho^2 drho
+        from rho0 (eq. 12) (J/m)."""
+        c, rho = self.cfg, self.state.rho
+        b, g, r0 = c.p0, 7.0, c.rho0
+        u = b * (rho ** (g - 1) / ((g - 1) * r0**g) + 1.0 / rho) - b * (1.0 / ((g - 1) * r0) + 1.0 / r0)
+        return float(np.sum(self.state.m * u))
 
     def liquid_mass(self) -> float:
         return float(np.sum(self.state.m))
@@ -290,7 +321,7 @@ class SPHSolver:
     # -- state for rollback ----------------------------------------------------------------
     def snapshot(self) -> dict:
         """Everything needed to resume bit-identically (arrays copied)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid")})
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel")})
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""

@@ -1,0 +1,271 @@
+"""The paper's monolithic coupling: liquid and tank in one time loop (SPEC §6, issue 3).
+
+Each step of :class:`MonolithicSolver` is kick-drift-kick for the liquid and the tank
+together, so that momentum passes between them exactly:
+
+1. tank: half kick q'_{n+1/2} = q'_n + dt/2 q''_n, drift q_{n+1} = q_n + dt q'_{n+1/2};
+2. liquid: half kick, drift, wall guard, interaction forces at t_{n+1}
+   (:meth:`SPHSolver.kick_drift`) -> the slosh load F_L(t_{n+1}) (SPEC §5, eq. 15), which
+   depends on the liquid's state only;
+3. tank: q''_{n+1} from the augmented system (eqs. 17-20) with F_L(t_{n+1}) + F_E(t_{n+1})
+   (velocity-dependent terms with the predicted q'* = q'_{n+1/2} + dt/2 q''_n);
+4. liquid: frame terms with the tank's kinematics at t_{n+1}, second half kick;
+5. tank: second half kick; the wall guard's impulse on the liquid is applied to the tank
+   with the opposite sign (through the constraint); projection onto the constraints.
+
+So the tank's acceleration in the liquid's inertial terms is the one of the same instant
+(no lag): the paper's section 2.3 elimination is exact here because the slosh load has no
+direct dependence on the tank's acceleration (hydrostatic ghosts use gravity only, SPEC §4).
+The scheme is explicit, so it has an acoustic stability limit of its own as the tank gets
+light (the liquid's wall layer reacts within one step): see the stability notes in the
+README.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError, SimulationDiverged, check_finite
+from .frame import Kinematics, to_body, to_inertial
+from .loads import HarmonicPush
+from .rigid_body import RigidBody, RigidBodyParams, RigidBodyState, solve_augmented
+from .scene import Scene, sph_config
+from .simulate import Recorder, RunResult, _progress, _rows_to_table, sample_times, snapshot
+from .solver import SPHSolver
+
+BODY_KEYS = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0", "vy0",
+             "omega0", "push_amplitude", "push_omega")
+
+
+@dataclass(frozen=True)
+class BodySpec:
+    """The ``[body]`` table of a coupled scene: the empty tank's mass (kg/m) and inertia
+    about its centre of mass (kg m^2/m, default that of a thin-walled box is not known, so
+    m (L^2 + H^2)/12), joint and pivot, initial state, and the built-in push
+    F_x = push_amplitude sin(push_omega t)."""
+
+    mass: float
+    inertia: float
+    joint: str = "prismatic-x"
+    pivot_x: float = 0.0
+    pivot_y: float = 0.0
+    x0: float = 0.0
+    y0: float = 0.0
+    phi0: float = 0.0
+    vx0: float = 0.0
+    vy0: float = 0.0
+    omega0: float = 0.0
+    push_amplitude: float = 0.0
+    push_omega: float = math.pi
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> "BodySpec":
+        d = dict(scene.body or {})
+        unknown = sorted(set(d) - set(BODY_KEYS))
+        if unknown:
+            raise ParameterError(f"[body] has unknown key(s) {unknown}; allowed keys are {sorted(BODY_KEYS)}")
+        if "mass" not in d:
+            raise ParameterError("[body] lacks 'mass' (kg/m)")
+        d.setdefault("inertia", d["mass"] * (scene.tank.length**2 + scene.tank.height**2) / 12.0)
+        for k, v in d.items():
+            if k != "joint":
+                check_finite(f"body.{k}", v)
+        return cls(**d)
+
+    def rigid_body(self, gravity: float) -> RigidBody:
+        pivot = (self.pivot_x, self.pivot_y) if self.joint == "revolute" else None
+        params = RigidBodyParams(mass=self.mass, inertia=self.inertia, gravity=gravity,
+                                 joint=self.joint, pivot=pivot)
+        return RigidBody(params, [self.x0, self.y0, self.phi0])
+
+
+def _kinematics(q, qd, qdd) -> Kinematics:
+    return Kinematics(float(q[0]), float(q[1]), float(q[2]), float(qd[0]), float(qd[1]), float(qd[2]),
+                      float(qdd[0]), float(qdd[1]), float(qdd[2]))
+
+
+class MonolithicSolver:
+    """Liquid (SPH in the tank frame) and tank (constrained rigid body) advanced together.
+
+    Parameters
+    ----------
+    liquid : an :class:`SPHSolver` whose kinematics will be overwritten.
+    body : the :class:`RigidBody`; ``state`` its initial state.
+    load : the applied load F_E(t) -> (Fx, Fy, Mz).
+    """
+
+    def __init__(self, liquid: SPHSolver, body: RigidBody, state: RigidBodyState, load):
+        self.liquid = liquid
+        self.body = body
+        self.state = state.copy()
+        self.load = load
+        self.time = liquid.time
+        self.reaction = np.zeros(3)
+        self.guard_impulse = np.zeros(3)  # total impulse of the guard on the tank (inertial)
+        self.applied_impulse = 0.0        # trapezoidal sum of dt/2 (F_E,x(t_n) + F_E,x(t_n+1))
+        fl = self.slosh_load()
+        self.qdd = self._accelerations(self.state, self.time, fl)
+        self.liquid.reframe(_kinematics(self.state.q, self.state.qd, self.qdd))
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> "MonolithicSolver":
+        spec = BodySpec.from_scene(scene)
+        body = spec.rigid_body(scene.liquid.gravity)
+        push = HarmonicPush(spec.push_amplitude, spec.push_omega)
+        state = RigidBodyState([spec.x0, spec.y0, spec.phi0], [spec.vx0, spec.vy0, spec.omega0])
+        # c0 from SPEC §2 with the tank's largest rigid acceleration F0 / (m + m_liquid)
+        m_liq = scene.liquid.rho * scene.tank.length * scene.liquid.fill_depth
+        a_max = abs(spec.push_amplitude) / (spec.mass + m_liq)
+        cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=a_max)
+        liquid = SPHSolver(cfg, kinematics=_kinematics(state.q, state.qd, np.zeros(3)))
+        return cls(liquid, body, state, push)
+
+    # -- the coupling --------------------------------------------------------------------
+    def slosh_load(self, phi: float | None = None) -> np.ndarray:
+        """F_L, M_L on the tank (inertial, about C) from the liquid's current forces: the
+        ghost-summed F'_C (equal to the d'Alembert form, SPEC §5) turned by A(phi)
+        (default: the tank's current angle)."""
+        w = self.liquid.wall_load()
+        phi = float(self.state.q[2]) if phi is None else float(phi)
+        fx, fy = to_inertial(phi, -w.fx, -w.fy)
+        return np.array([fx, fy, -w.mz])
+
+    def _accelerations(self, state: RigidBodyState, t: float, slosh: np.ndarray) -> np.ndarray:
+        acc = self.body.solve_accelerations(state, t, slosh + self.load(t))
+        self.reaction = acc.reaction
+        return acc.qdd
+
+    def step(self, dt: float) -> None:
+        """One coupled kick-drift-kick step (module docstring, steps 1-5)."""
+        s, h = self.state, 0.5 * dt
+        t1 = self.time + dt
+        fe0 = self.load(self.time)[0]
+        qd_h = s.qd + h * self.qdd
+        q1 = s.q + dt * qd_h
+        self.liquid.kick_drift(dt, float(q1[2]))
+        slosh = self.slosh_load(q1[2])
+        qd_pred = qd_h + h * self.qdd
+        qdd1 = self._accelerations(RigidBodyState(q1, qd_pred), t1, slosh)
+        self.liquid.complete(dt, _kinematics(q1, qd_pred, qdd1))
+        qd1 = qd_h + h * qdd1 + self._guard_velocity_jump(q1, t1)
+        proj = self.body.project(RigidBodyState(q1, qd1), t1)
+        if not proj.converged:
+            raise SimulationDiverged(t1, "constraint projection |Phi|", proj.position_violation)
+        self.state = proj.state
+        self.qdd = qdd1
+        self.time = t1
+        self.liquid.time = t1
+        self.applied_impulse += h * (fe0 + self.load(t1)[0])
+        self.liquid.kin = self.liquid.kin._replace(
+            x=float(self.state.q[0]), y=float(self.state.q[1]), phi=float(self.state.q[2]),
+            vx=float(self.state.qd[0]), vy=float(self.state.qd[1]), omega=float(self.state.qd[2]))
+
+    def _guard_velocity_jump(self, q, t) -> np.ndarray:
+        """The tank's velocity jump from minus the wall guard's impulse on the liquid,
+        through the constraint: [[M, Phi_q^T], [Phi_q, 0]] [dq'; mu] = [-J; 0]."""
+        info = self.liquid.info
+        if info.n_guard == 0:
+            return np.zeros(3)
+        jx, jy = to_inertial(float(q[2]), info.guard_jx, info.guard_jy)
+        j = -np.array([jx, jy, info.guard_jm])
+        self.guard_impulse += j
+        jac = self.body.constraint.jacobian(q, t)
+        dqd, _ = solve_augmented(self.body.params.mass_matrix, jac, j, np.zeros(jac.shape[0]), t)
+        # the walls moved impulsively: the liquid's absolute velocities stay as they are
+        dvx, dvy = to_body(float(q[2]), float(dqd[0]), float(dqd[1]))
+        self.liquid.shift_frame_velocity(dvx, dvy, float(dqd[2]))
+        return dqd
+
+    def stable_dt(self) -> float:
+        return self.liquid.stable_dt()
+
+    def advance_to(self, t_target: float) -> int:
+        """Step until ``t_target`` exactly (last step shortened); health checks each step."""
+        steps = 0
+        while self.time < t_target - 1e-12:
+            dt = self.stable_dt()
+            remaining = t_target - self.time
+            if dt >= remaining * (1.0 - 1e-9):
+                dt = remaining
+            elif dt > 0.5 * remaining:
+                dt = 0.5 * remaining
+            self.step(dt)
+            if dt == remaining:
+                self.time = self.liquid.time = t_target
+            self.check_health()
+            steps += 1
+        return steps
+
+    def check_health(self) -> None:
+        self.liquid.check_health()
+        if not np.all(np.isfinite(self.state.q)) or not np.all(np.isfinite(self.state.qd)):
+            raise SimulationDiverged(self.time, "non-finite tank state", float("nan"))
+
+    # -- diagnostics -----------------------------------------------------------------------
+    def total_momentum_x(self) -> float:
+        """Tank plus liquid horizontal momentum, inertial (N s/m)."""
+        px, _ = self.liquid.liquid_momentum()
+        return self.body.params.mass * float(self.state.qd[0]) + px
+
+    def total_energy(self) -> dict:
+        """Kinetic and potential energy of tank and liquid and the liquid's compression
+        energy (J/m)."""
+        b = self.body
+        return {"tank_kinetic": b.kinetic_energy(self.state),
+                "tank_potential": b.params.mass * b.params.gravity * float(self.state.q[1]),
+                "liquid_kinetic": self.liquid.kinetic_energy(),
+                "liquid_potential": self.liquid.potential_energy(),
+                "liquid_compression": self.liquid.compression_energy()}
+
+
+COUPLED_EXTRA = ("reaction_Fx", "reaction_Fy", "reaction_Mz", "total_px", "applied_impulse",
+                 "energy_total")
+
+
+def simulate_coupled(scene: Scene, *, duration: float | None = None, progress: bool = False,
+                     snapshot_times=None, solver: MonolithicSolver | None = None) -> RunResult:
+    """Run a coupled scene with the monolithic solver; rows as :func:`simulate` plus the
+    reactions, the total horizontal momentum and the applied impulse. A blow-up ends the
+    run with ``success = False``, keeping the rows so far."""
+    duration = scene.duration if duration is None else duration
+    mono = solver or MonolithicSolver.from_scene(scene)
+    rec = Recorder(mono.liquid, scene.probe_x, scene.tank.width)
+    snaps = sorted(scene.output.snapshot_times if snapshot_times is None else snapshot_times)
+    rows, snapshots = [_coupled_row(mono, rec, scene.tank.width)], []
+    t0 = _time.perf_counter()
+    success, message = True, "completed"
+    bar = _progress(progress, duration, scene.name)
+    try:
+        for t_next in sample_times(duration, scene.output.sample_interval)[1:]:
+            mono.advance_to(t_next)
+            rows.append(_coupled_row(mono, rec, scene.tank.width))
+            while snaps and snaps[0] <= mono.time + 1e-9:
+                snaps.pop(0)
+                snapshots.append(snapshot(mono.liquid))
+            if bar is not None:
+                bar.update(t_next - bar.n)
+    except SimulationDiverged as exc:
+        success, message = False, str(exc)
+    finally:
+        if bar is not None:
+            bar.close()
+    return RunResult(_rows_to_table(rows), snapshots, success, message, _time.perf_counter() - t0,
+                     mono.liquid.step_count, mono.liquid.liquid_mass(), mono.liquid.state.n,
+                     extra={"config": mono.liquid.cfg, "solver": mono})
+
+
+def _coupled_row(mono: MonolithicSolver, rec: Recorder, width: float) -> dict:
+    row = rec.row(mono.liquid)
+    f = mono.slosh_load()
+    q, qd, qdd = mono.state.q, mono.state.qd, mono.qdd
+    row.update(x=q[0], y=q[1], phi=q[2], vx=qd[0], vy=qd[1], omega=qd[2], ax=qdd[0], ay=qdd[1],
+               alpha=qdd[2], slosh_Fx=width * f[0], slosh_Fy=width * f[1], slosh_Mz=width * f[2])
+    e = mono.total_energy()
+    row.update(reaction_Fx=width * mono.reaction[0], reaction_Fy=width * mono.reaction[1],
+               reaction_Mz=width * mono.reaction[2], total_px=width * mono.total_momentum_x(),
+               applied_impulse=width * mono.applied_impulse, energy_total=width * sum(e.values()))
+    return row
