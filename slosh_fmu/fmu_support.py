@@ -31,6 +31,7 @@ import math
 import os
 import re
 import sys
+import threading
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,6 +47,8 @@ BUNDLE_PREFIX = "slosh_fmu_bundled_"
 BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
 #: Environment variable that overrides the folder of the content-keyed numba cache.
 CACHE_DIR_ENV = "SLOSH_FMU_CACHE_DIR"
+#: Environment variable that, set to anything, leaves numba's stock cache in charge.
+STOCK_CACHE_ENV = "SLOSH_FMU_STOCK_NUMBA_CACHE"
 
 
 # --------------------------------------------------------------------------------------
@@ -133,11 +136,14 @@ def install_cache_locator() -> bool:
 
     Must run before the bundled package's kernel modules are imported: numba picks a
     function's locator when the ``@njit(cache=True)`` decorator runs. Returns True if it
-    was installed now, False if it already was.
+    was installed now, False if it already was (or ``$SLOSH_FMU_STOCK_NUMBA_CACHE`` is
+    set, for comparisons with numba's own cache).
     """
     classes = _cache_impl_class()._locator_classes
     if any(getattr(c, "_slosh_fmu_locator", False) for c in classes):
         return False
+    if os.environ.get(STOCK_CACHE_ENV):
+        return False    # benchmarks: numba's stock, path-keyed cache
     classes.insert(0, ContentCacheLocator)
     pkg = __name__.rpartition(".")[0]
     if pkg.startswith(BUNDLE_PREFIX):
@@ -147,6 +153,34 @@ def install_cache_locator() -> bool:
             warnings.warn(f"{pkg}: kernel modules {late} were imported before the cache "
                           "locator; their kernels use numba's stock cache")
     return True
+
+
+_WORKER = None
+_WORKER_LOCK = threading.Lock()
+
+
+def compute(n_threads: int, fn, *args):
+    """Run ``fn(*args)`` with ``n_threads`` numba threads (:func:`numba_threads`) in this
+    process's compute thread and return its result; exceptions propagate.
+
+    Inside a pythonfmu FMU, numba code run directly in an FMI call (Python entered from
+    the C++ wrapper through ``PyGILState_Ensure``) corrupts the heap now and then: the host
+    aborts at exit with "corrupted double-linked list" (measured with a 10-line FMU holding
+    one ``@njit(parallel=True)`` kernel, fmpy host: 22 of 60 runs; the same kernel in a
+    Python thread: 0 of 56). So the slosh FMU does all its numba work in one long-lived
+    worker thread (a hand-off costs some 10 us).
+    """
+    global _WORKER
+    with _WORKER_LOCK:
+        if _WORKER is None:
+            from concurrent.futures import ThreadPoolExecutor
+            _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="slosh_fmu")
+    return _WORKER.submit(_with_threads, n_threads, fn, args).result()
+
+
+def _with_threads(n_threads, fn, args):
+    with numba_threads(n_threads):
+        return fn(*args)
 
 
 @contextlib.contextmanager
@@ -320,7 +354,7 @@ RIGID_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("omega0", 0.0, "rad/s", "initial angular velocity"),
     _p("push_amplitude", 0.0, "N", "amplitude F0 of the built-in push F0 sin(push_omega t) along x"),
     _p("push_omega", math.pi, "rad/s", "angular frequency of the built-in push"),
-    _p("max_step", 1e-3, "s", "largest internal integration step"),
+    _p("max_step", 0.005, "s", "largest internal integration step"),
 )
 
 
@@ -475,13 +509,16 @@ STEP_FAILURES = (SimulationDiverged, ArithmeticError, IndexError, ValueError)
 class SPHSloshModel:
     """The liquid as weakly-compressible SPH (the core's :class:`SPHSolver`), fidelity 'sph'.
 
-    ``advance`` takes as many SPH steps as ``stable_dt`` allows, the last one shortened to
-    end exactly at t + H (two even steps instead of a long one and a sliver, as the core's
-    ``advance_to``), with the tank's kinematics advanced from ``kin`` by :func:`held`. The
-    step-averaged load is the impulse of the d'Alembert load (trapezoidal, as the leapfrog
-    kicks apply it) plus the wall guard's impulse, divided by H. A failed step (a blow-up
-    check, a non-finite load) is retried from t with the SPH step (cfl, force_factor or
-    the fixed dt) halved, up to ``max_retries`` times.
+    ``advance`` first carries the liquid over to the input kinematics at t keeping its
+    absolute velocity (:meth:`_match_frame`), then takes as many SPH steps as
+    ``stable_dt`` allows, the last one shortened to end exactly at t + H (two even steps
+    instead of a long one and a sliver, as the core's ``advance_to``), with the tank's
+    kinematics advanced from ``kin`` by :func:`held`. The step-averaged load is the
+    impulse of the d'Alembert load (trapezoidal, as the leapfrog kicks apply it) plus the
+    wall guard's impulse, divided by H: it equals the liquid's momentum change over the
+    step (minus gravity's impulse) to round-off. A failed step (a blow-up check, a
+    non-finite load) is retried from t with the SPH step (cfl, force_factor or the fixed
+    dt) halved, up to ``max_retries`` times.
     """
 
     name = "sph"
@@ -524,6 +561,42 @@ class SPHSloshModel:
         return StepOutcome(False, f"SPH step from t = {t:.9g} s over H = {H:.9g} s failed: "
                                   f"{reason}{tried}", 0, self.setup.max_retries)
 
+    def _match_frame(self, kin) -> None:
+        """Carry the liquid over to the input kinematics ``kin`` at the step's start.
+
+        The inputs at t differ from the kinematics this model extrapolated over the
+        previous step (held accelerations): velocities by O(H^2), accelerations by O(H).
+        The liquid keeps its absolute velocity across the jump (relative velocities change
+        by -A^T dv_C - d(omega) k x r'), and its relative accelerations at t are
+        re-evaluated with the input's a_C, alpha, omega and phi (SPEC §3), as is the
+        slosh load at t. Then the liquid's momentum is continuous, its exchange with the
+        tank over the step is exactly the impulse behind ``slosh_*_mean``, and the
+        relative velocity follows the true velocity increments of the inputs. Nothing
+        changes when the inputs continue the extrapolation exactly.
+
+        Uses the solver's private ``_eval_v`` and ``_frame`` (issue 4 report: a public
+        ``SPHSolver.set_kinematics`` would replace this).
+        """
+        from .frame import to_body
+
+        s = self.solver
+        old = s.kin
+        if tuple(kin) == tuple(old):
+            return
+        dvx, dvy, dom = kin.vx - old.vx, kin.vy - old.vy, kin.omega - old.omega
+        st, c = s.state, s.cfg
+        evx, evy = s._eval_v
+        if dvx != 0.0 or dvy != 0.0 or dom != 0.0:
+            bx, by = to_body(kin.phi, dvx, dvy)
+            jx = bx - dom * (st.y - c.cm_y)
+            jy = by + dom * (st.x - c.cm_x)
+            st.vx = st.vx - jx
+            st.vy = st.vy - jy
+            evx, evy = evx - jx, evy - jy
+        s._eval_v = (evx, evy)
+        s._frame(kin, evx, evy)
+        self._load = self._slosh_load()
+
     def _integrate(self, t: float, H: float, kin, scale: float) -> int:
         from .frame import to_inertial
 
@@ -532,6 +605,7 @@ class SPHSloshModel:
         if scale != 1.0:
             s.cfg = dataclasses.replace(base, cfl=base.cfl * scale, dt=base.dt * scale,
                                         force_factor=base.force_factor * scale)
+        self._match_frame(kin)
         s.time = t
         t_end = t + H
         f0 = self._load
@@ -697,12 +771,18 @@ class RigidTankModel:
                                              self.loads(self.time, held_loads))
 
     def outputs(self, held_loads) -> dict:
-        acc = self.accelerations(held_loads)
+        """The outputs at the model's time; the accelerations and reactions from the loads
+        now applied (NaN while a load is not finite: positions and velocities stay)."""
         q, qd = self.state.q, self.state.qd
-        return dict(x=q[0], y=q[1], phi=q[2], vx=qd[0], vy=qd[1], omega=qd[2],
-                    ax=acc.qdd[0], ay=acc.qdd[1], alpha=acc.qdd[2],
-                    reaction_Fx=acc.reaction[0], reaction_Fy=acc.reaction[1],
-                    reaction_Mz=acc.reaction[2])
+        out = dict(x=q[0], y=q[1], phi=q[2], vx=qd[0], vy=qd[1], omega=qd[2])
+        if all(math.isfinite(f) for f in held_loads):
+            acc = self.accelerations(held_loads)
+            qdd, reaction = acc.qdd, acc.reaction
+        else:
+            qdd = reaction = (math.nan,) * 3
+        out.update(ax=qdd[0], ay=qdd[1], alpha=qdd[2], reaction_Fx=reaction[0],
+                   reaction_Fy=reaction[1], reaction_Mz=reaction[2])
+        return out
 
     def get_state(self) -> tuple:
         return (self.state.q.copy(), self.state.qd.copy(), self.time)

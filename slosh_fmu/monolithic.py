@@ -98,10 +98,26 @@ class MonolithicSolver:
     load : the applied load F_E(t) -> (Fx, Fy, Mz).
     """
 
-    def __init__(self, liquid: SPHSolver, body: RigidBody, state: RigidBodyState, load):
+    def __init__(self, liquid: SPHSolver, body: RigidBody, state: RigidBodyState, load,
+                 added_mass: float = 0.0):
         self.liquid = liquid
+        #: preconditioner (issue 7): with m_a > 0 the tank's acceleration solves
+        #: (M + M_a) q''_{n+1} = F_L + F_E + M_a q''_n, M_a = m_a diag(1, 1, r_g^2), a
+        #: relaxation whose fixed point is the explicit update (so the physics is the same)
+        #: but which damps the one-step added-mass feedback of a light tank. It costs
+        #: exact momentum exchange: the balance is then off by dt m_a (a_0 - a_n), bounded.
+        self.added_mass = None
+        if added_mass > 0.0:
+            c = liquid.cfg
+            rg2 = (c.length**2 + c.fill_depth**2) / 12.0
+            self.added_mass = added_mass * np.diag([1.0, 1.0, rg2])
         self.body = body
-        self.state = state.copy()
+        proj = body.project(state, liquid.time)
+        if not proj.converged or np.linalg.norm(proj.state.qd - state.qd) > 1e-9 * (1 + np.linalg.norm(state.qd)):
+            raise ParameterError(
+                f"the tank's initial state q = {state.q.tolist()}, q' = {state.qd.tolist()} violates its "
+                f"joint's constraints (consistent: q' = {proj.state.qd.tolist()})")
+        self.state = proj.state
         self.load = load
         self.time = liquid.time
         self.reaction = np.zeros(3)
@@ -112,7 +128,7 @@ class MonolithicSolver:
         self.liquid.reframe(_kinematics(self.state.q, self.state.qd, self.qdd))
 
     @classmethod
-    def from_scene(cls, scene: Scene) -> "MonolithicSolver":
+    def from_scene(cls, scene: Scene, added_mass: float = 0.0) -> "MonolithicSolver":
         spec = BodySpec.from_scene(scene)
         body = spec.rigid_body(scene.liquid.gravity)
         push = HarmonicPush(spec.push_amplitude, spec.push_omega)
@@ -122,7 +138,7 @@ class MonolithicSolver:
         a_max = abs(spec.push_amplitude) / (spec.mass + m_liq)
         cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=a_max)
         liquid = SPHSolver(cfg, kinematics=_kinematics(state.q, state.qd, np.zeros(3)))
-        return cls(liquid, body, state, push)
+        return cls(liquid, body, state, push, added_mass=added_mass)
 
     # -- the coupling --------------------------------------------------------------------
     def slosh_load(self, phi: float | None = None) -> np.ndarray:
@@ -135,7 +151,12 @@ class MonolithicSolver:
         return np.array([fx, fy, -w.mz])
 
     def _accelerations(self, state: RigidBodyState, t: float, slosh: np.ndarray) -> np.ndarray:
-        acc = self.body.solve_accelerations(state, t, slosh + self.load(t))
+        loads = slosh + self.load(t)
+        if self.added_mass is not None and hasattr(self, "qdd"):
+            acc = self.body.solve_accelerations(state, t, loads + self.added_mass @ self.qdd,
+                                                added_mass=self.added_mass)
+        else:
+            acc = self.body.solve_accelerations(state, t, loads)
         self.reaction = acc.reaction
         return acc.qdd
 

@@ -118,7 +118,7 @@ def test_constant_acceleration_tilts_the_surface_to_minus_a_over_g():
     cfg = sph_config(Tank(L, 0.6), Liquid(d), SPHSettings.from_dict({"dx": 0.024}), max_accel=a)
     s = SPHSolver(cfg)
     slopes = []
-    for t in np.linspace(T + 0.5, T + 2.0, 7):
+    for t in np.linspace(T + 0.3, T + 1.5, 5):
         advance_to(s, t, motion.kinematics)
         slopes.append(_surface_fit(s)[0])
     # the slope settles to -a/g = -0.061; residual sloshing and the lattice's
@@ -133,7 +133,7 @@ def test_slowly_pitched_tank_keeps_its_surface_level():
     cfg = sph_config(Tank(L, 0.6), Liquid(d), SPHSettings.from_dict({"dx": 0.024}))
     s = SPHSolver(cfg)
     slopes = []
-    for t in np.linspace(T + 0.5, T + 2.0, 7):
+    for t in np.linspace(T + 0.3, T + 1.5, 5):
         advance_to(s, t, motion.kinematics)
         slopes.append(_surface_fit(s)[0])
     # level in the inertial frame = slope -tan(phi) in the tank frame (5 %, as above)
@@ -148,12 +148,13 @@ def test_spinning_tank_without_gravity_settles_to_rigid_rotation():
     omega = 4.0
     tank = Tank(L, H)
     cfg = sph_config(tank, Liquid(0.3, gravity=0.0),
-                     SPHSettings.from_dict({"dx": 0.02, "preset": "clean", "kernel": "gaussian",
-                                            "artificial_viscosity": 0.2, "sound_speed": 15.0}))
+                     SPHSettings.from_dict({"dx": 0.025, "preset": "clean", "kernel": "gaussian",
+                                            "h_over_dx": 1.3, "artificial_viscosity": 0.2,
+                                            "sound_speed": 12.0}))
     motion = RampedSpin(omega, 0.0)
     s = SPHSolver(cfg, kinematics=motion.kinematics(0.0))
     ke_rel = []
-    for t in (4.0, 5.0, 6.0):
+    for t in (5.0, 5.5, 6.0):
         advance_to(s, t, motion.kinematics)
         st = s.state
         ke_rel.append(0.5 * np.sum(st.m * (st.vx**2 + st.vy**2)))

@@ -1,0 +1,55 @@
+"""Where the explicit monolithic scheme stops being stable (issue 3, "extremes to report").
+
+Paper case C at 500 N with the tank mass lowered step by step (100, 30, 10, 3 kg/m), for
+tank B's liquid (184 kg/m) and tank A's (2000 kg/m), each run for a few seconds at a
+coarse resolution. Prints a Markdown table: stable or the time and check that failed,
+the smallest time step, and the liquid's rigid (impulsive) mass m0 of SPEC §8 beside the
+tank mass.
+
+    python benchmarks/extremes_monolithic.py [--duration 2] [--out benchmarks/results]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from slosh_fmu import linear
+from slosh_fmu.monolithic import MonolithicSolver, simulate_coupled
+from slosh_fmu.scene import load_scene
+
+CASES = {
+    "tank B (184 kg/m)": ("paper-c-500N-100kg", {"dx": 0.032}),
+    "tank A (2000 kg/m)": ("paper-c-heavy-500N-1000kg", {"dx": 0.1}),
+}
+MASSES = (100.0, 30.0, 10.0, 3.0)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=2.0)
+    ap.add_argument("--out", default="benchmarks/results")
+    args = ap.parse_args(argv)
+    rows = ["| liquid | m0 (kg/m) | tank mass (kg/m) | m0 / m | preconditioner m_a (kg/m) | outcome | SPH steps | wall (s) |",
+            "|---|---|---|---|---|---|---|---|"]
+    for label, (name, sph) in CASES.items():
+        base = load_scene(name).replace(sph=sph)
+        L, d = base.tank.length, base.liquid.fill_depth
+        m0 = linear.rigid_mass(base.liquid.rho * L * d, L, d)
+        for mass in MASSES:
+            scene = base.replace(body={"mass": mass})
+            for m_a in (0.0, m0):
+                solver = MonolithicSolver.from_scene(scene, added_mass=m_a)
+                r = simulate_coupled(scene, duration=args.duration, solver=solver)
+                outcome = f"stable to {args.duration:g} s" if r.success else r.message
+                rows.append(f"| {label} | {m0:.0f} | {mass:g} | {m0 / mass:.2f} | {m_a:.0f} | {outcome} | "
+                            f"{r.steps} | {r.wall_time:.1f} |")
+                print(rows[-1], flush=True)
+    text = "# Explicit monolithic coupling at the extremes (500 N push)\n\n" + "\n".join(rows) + "\n"
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    (Path(args.out) / "extremes_monolithic.md").write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
