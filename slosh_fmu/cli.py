@@ -24,6 +24,24 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--dx", type=float, default=None, help="override the particle spacing (m)")
     r.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c = sub.add_parser("cosim", help="co-simulate a coupled scene: the two FMUs under a master algorithm")
+    c.add_argument("scene")
+    c.add_argument("--master", default="gauss-seidel", help="jacobi, gauss-seidel, iterative, aitken, iqn-ils")
+    c.add_argument("--step", type=float, default=0.005, help="communication step H (s)")
+    c.add_argument("--extrapolation", default="constant", help="constant or linear")
+    c.add_argument("--out", default="out")
+    c.add_argument("--duration", type=float, default=None)
+    c.add_argument("--dx", type=float, default=None)
+    c.add_argument("--fmu-dir", default="dist", help="where the FMUs are (built there if missing)")
+    c.add_argument("--no-progress", action="store_true")
+    k = sub.add_parser("compare", help="monolithic against each master over a range of H")
+    k.add_argument("scene")
+    k.add_argument("--steps", default="0.02,0.01,0.005", help="comma-separated H values (s)")
+    k.add_argument("--masters", default=",".join(("jacobi", "gauss-seidel", "iqn-ils")))
+    k.add_argument("--out", default="out")
+    k.add_argument("--duration", type=float, default=None)
+    k.add_argument("--dx", type=float, default=None)
+    k.add_argument("--fmu-dir", default="dist")
     sub.add_parser("list", help="list the shipped scenes")
     return p
 
@@ -38,6 +56,10 @@ def main(argv=None) -> int:
             return 0
         if args.command == "run":
             return _run(args)
+        if args.command == "cosim":
+            return _cosim(args)
+        if args.command == "compare":
+            return _compare(args)
     except SloshError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -69,3 +91,64 @@ def _run(args) -> int:
     for f in files:
         print(f"  wrote {f}")
     return 0 if result.success else 3
+
+
+def _coupled_scene(args):
+    from .scene import load_scene
+    scene = load_scene(args.scene)
+    if scene.body is None:
+        from .errors import ParameterError
+        raise ParameterError(f"scene {args.scene!r} has no [body] table: co-simulation needs a coupled scene")
+    if args.dx is not None:
+        scene = scene.replace(sph={"dx": args.dx})
+    return scene
+
+
+def _cosim(args) -> int:
+    from . import plots
+    from .coupling import cosimulate
+    from .references import coupled_references
+    from .report import with_columns
+    scene = _coupled_scene(args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = cosimulate(scene, master=args.master, step=args.step, duration=args.duration,
+                   fmu_dir=args.fmu_dir, extrapolation=args.extrapolation, progress=not args.no_progress)
+    t = r.table["time"]
+    m_liq = scene.liquid.rho * scene.tank.length * scene.liquid.fill_depth
+    refs = coupled_references(scene, t, m_liq)
+    r.table = with_columns(r.table, refs)
+    r.to_csv(out / "timeseries.csv")
+    series = {"x": [(t, refs["x_rigid"], "fully filled"), (t, refs["x_linear"], "linear mechanical model")],
+              "vx": [(t, refs["vx_rigid"], "fully filled"), (t, refs["vx_linear"], "linear mechanical model")]}
+    title = f"{scene.name}: co-simulation, {args.master}, H = {args.step:g} s"
+    plots.plot_histories(r.table, out / "tank_motion.png", columns=("x", "vx"), reference=series, title=title)
+    plots.plot_histories(r.table, out / "coupling.png", columns=("slosh_Fx_mean", "iterations"), title=title)
+    print(f"{scene.name}: {r.message}; {len(t) - 1} communication steps, {r.wall_time:.1f} s wall; "
+          f"wrote {out / 'timeseries.csv'}, tank_motion.png, coupling.png")
+    return 0 if r.success else 3
+
+
+def _compare(args) -> int:
+    import csv
+
+    from . import plots
+    from .coupling import compare
+    scene = _coupled_scene(args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    steps = tuple(float(s) for s in args.steps.split(","))
+    rows, _ = compare(scene, steps=steps, masters=tuple(args.masters.split(",")),
+                      duration=args.duration, fmu_dir=args.fmu_dir, progress=True)
+    keys = ["master", "step", "x", "vx", "slosh_Fx", "wall_time", "iterations", "success"]
+    with open(out / "compare.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    print("| master | H (s) | max abs(x - x_mono) (m) | max abs(v - v_mono) (m/s) | max abs(Fx - Fx_mono) (N/m) | wall (s) | iterations |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['master']} | {r['step']:g} | {r['x']:.3e} | {r['vx']:.3e} | {r['slosh_Fx']:.3e} | "
+              f"{r['wall_time']:.1f} | {r['iterations']:.2f} |")
+    plots.plot_compare(rows, out / "compare.png", title=scene.name)
+    return 0

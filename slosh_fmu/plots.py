@@ -75,3 +75,23 @@ def plot_surface_zoom(snapshots, path, *, fill_depth, reference=None, title=""):
     ax.legend(fontsize=7)
     ax.set_title(title)
     return _save(fig, path)
+
+
+def plot_compare(rows, path, *, title=""):
+    """Error against monolithic versus H and versus wall time, one line per master."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    masters = sorted({r["master"] for r in rows if r["master"] != "monolithic"})
+    for m in masters:
+        rs = sorted((r for r in rows if r["master"] == m), key=lambda r: r["step"])
+        h = [r["step"] for r in rs]
+        e = [max(r["vx"], 1e-16) for r in rs]
+        a1.loglog(h, e, "o-", label=m)
+        a2.loglog([r["wall_time"] for r in rs], e, "o-", label=m)
+    a1.set_xlabel("communication step H (s)")
+    a2.set_xlabel("wall time (s)")
+    for a in (a1, a2):
+        a.set_ylabel("max |v - v_monolithic| (m/s)")
+        a.grid(alpha=0.3, which="both")
+        a.legend(fontsize=8)
+    a1.set_title(title)
+    return _save(fig, path)

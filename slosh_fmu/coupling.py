@@ -1,0 +1,463 @@
+"""Master algorithms that couple the slosh FMU and the rigid-tank FMU (issue 4).
+
+The masters know the FMUs only through FMI 2.0 co-simulation calls (fmpy's low-level
+API, :class:`FMUComponent`). Time comes from an integer step count, t_n = t0 + n H.
+
+Schemes (:data:`MASTERS`):
+
+- ``jacobi``: both FMUs step [t_n, t_n+1] from the outputs exchanged at t_n;
+- ``gauss-seidel``: the tank steps first with the slosh force of t_n, then the liquid
+  with the tank's new kinematics: the position and velocity at t_n and the tank's mean
+  acceleration over the step, (v_n+1 - v_n)/H, held (which the slosh FMU integrates, so
+  the liquid's tank follows the rigid FMU's tank exactly in velocity);
+- ``iterative``, ``aitken``, ``iqn-ils``: Gauss-Seidel sweeps repeated from saved FMU
+  states (get/set FMU state) until the force-torque interface residual
+  r = F(F~) - F~ falls below ``tol``; F~ is updated by constant under-relaxation, Aitken's
+  dynamic relaxation, or the interface quasi-Newton IQN-ILS (Degroote et al. 2009; the
+  method preCICE uses), which keeps the secant information of earlier steps.
+
+Exchanged force: the step-averaged slosh load ``slosh_F*_mean`` (impulse over the last step
+divided by H: free of aliased acoustic noise, momentum-exact when exchanged) or, with
+``force="instant"``, the instantaneous ``slosh_F*``. Extrapolation (explicit schemes):
+``constant`` holds the last value; ``linear`` holds the value extrapolated to mid-step.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError, SloshError, check_choice, check_positive
+
+KINEMATICS = ("x", "y", "phi", "vx", "vy", "omega", "ax", "ay", "alpha")
+LOADS = ("slosh_Fx", "slosh_Fy", "slosh_Mz")
+MEAN_LOADS = tuple(n + "_mean" for n in LOADS)
+MASTERS = ("jacobi", "gauss-seidel", "iterative", "aitken", "iqn-ils")
+EXTRAPOLATIONS = ("constant", "linear")
+IQN_COLUMNS = 9  # secant pairs IQN-ILS keeps, this step's and earlier steps' (3 unknowns)
+
+
+class CouplingError(SloshError, RuntimeError):
+    """A co-simulation could not continue (an FMU refused a step even with a smaller H)."""
+
+
+class FMUComponent:
+    """One FMI 2.0 co-simulation FMU, through fmpy (instantiate, parameters, init, step).
+
+    ``parameters`` maps names to values (float, int, bool or str); messages the FMU logs
+    are kept in ``messages``.
+    """
+
+    def __init__(self, path, instance_name: str, parameters: dict | None = None,
+                 start_time: float = 0.0, unzip_dir=None):
+        from fmpy import extract, read_model_description
+        from fmpy import fmi2
+        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+        self.path = str(path)
+        self.md = read_model_description(self.path)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.unzip_dir = unzip_dir or extract(self.path)
+        self.messages: list[str] = []
+
+        def _log(env, name, status, category, message):
+            self.messages.append(f"[{name.decode() if name else ''}] {message.decode(errors='replace')}")
+
+        self._logger = fmi2CallbackLoggerTYPE(_log)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = self._logger
+        callbacks.allocateMemory = fmi2.defaultCallbacks.allocateMemory
+        callbacks.freeMemory = fmi2.defaultCallbacks.freeMemory
+        self._callbacks = callbacks
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        self.fmu.setupExperiment(startTime=start_time)
+        for name, value in (parameters or {}).items():
+            self.set_value(name, value)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def _vr(self, names):
+        try:
+            return [self.variables[n].valueReference for n in names]
+        except KeyError as exc:
+            raise ParameterError(f"{self.md.modelName} has no variable {exc.args[0]!r}") from None
+
+    def set_value(self, name: str, value) -> None:
+        var = self.variables.get(name)
+        if var is None:
+            raise ParameterError(f"{self.md.modelName} has no variable {name!r}; it has "
+                                 f"{sorted(self.variables)}")
+        vr = [var.valueReference]
+        if var.type == "Real":
+            self.fmu.setReal(vr, [float(value)])
+        elif var.type in ("Integer", "Enumeration"):
+            self.fmu.setInteger(vr, [int(value)])
+        elif var.type == "Boolean":
+            self.fmu.setBoolean(vr, [bool(value)])
+        else:
+            self.fmu.setString(vr, [str(value)])
+
+    def set(self, names, values) -> None:
+        self.fmu.setReal(self._vr(names), [float(v) for v in values])
+
+    def get(self, names) -> np.ndarray:
+        return np.array(self.fmu.getReal(self._vr(names)))
+
+    def step(self, t: float, h: float) -> bool:
+        """doStep; True if OK, False if the FMU discarded the step (fmi2Discard)."""
+        from fmpy.fmi1 import FMICallException
+        try:
+            self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        except FMICallException as exc:
+            if getattr(exc, "status", None) == 2:  # fmi2Discard
+                return False
+            raise CouplingError(f"{self.md.modelName}: doStep({t:.6g}, {h:.3g}) failed: {exc}; "
+                                f"log: {self.messages[-3:]}") from None
+        return True
+
+    def get_state(self):
+        return self.fmu.getFMUState()
+
+    def set_state(self, state) -> None:
+        self.fmu.setFMUState(state)
+
+    def free_state(self, state) -> None:
+        self.fmu.freeFMUState(state)
+
+    def close(self) -> None:
+        try:
+            self.fmu.terminate()
+        finally:
+            self.fmu.freeInstance()
+
+
+@dataclass
+class CosimResult:
+    """A co-simulation's record: ``table`` (structured array, one row per communication
+    point), ``iterations`` per step, ``success``/``message``, ``wall_time`` (s)."""
+
+    table: np.ndarray
+    success: bool = True
+    message: str = "completed"
+    wall_time: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    def to_csv(self, path) -> None:
+        names = self.table.dtype.names
+        data = np.column_stack([self.table[n] for n in names]) if len(self.table) else np.zeros((0, len(names)))
+        np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+
+
+ROW = ("time",) + KINEMATICS + LOADS + MEAN_LOADS + ("eta_left", "eta_right", "liquid_px",
+                                                    "iterations", "residual")
+
+
+class _Interface:
+    """The exchanged force-torque vector and its history for extrapolation and IQN-ILS."""
+
+    def __init__(self, force: str):
+        check_choice("force", force, ("mean", "instant"))
+        self.names = MEAN_LOADS if force == "mean" else LOADS
+        self.history: list[np.ndarray] = []
+
+    def push(self, f: np.ndarray) -> None:
+        self.history = (self.history + [np.asarray(f, dtype=float)])[-2:]
+
+    def predict(self, extrapolation: str) -> np.ndarray:
+        if extrapolation == "linear" and len(self.history) == 2:
+            return 2.0 * self.history[-1] - self.history[-2]  # to the next mid-step
+        return self.history[-1]
+
+
+def _kin_start(k: np.ndarray) -> np.ndarray:
+    return k.copy()
+
+
+def _kin_with_mean_accel(k0: np.ndarray, k1: np.ndarray, h: float) -> np.ndarray:
+    """Kinematics at t_n with the tank's mean acceleration over the step held."""
+    k = k0.copy()
+    k[6:9] = (k1[3:6] - k0[3:6]) / h
+    return k
+
+
+class Master:
+    """One coupled run of a slosh and a rigid-tank FMU (see the module docstring)."""
+
+    def __init__(self, slosh: FMUComponent, rigid: FMUComponent, step: float,
+                 master: str = "gauss-seidel", extrapolation: str = "constant", force: str = "mean",
+                 tol: float = 1e-6, max_iter: int = 30, relaxation: float = 0.5,
+                 max_halvings: int = 3):
+        check_choice("master", master, MASTERS)
+        check_choice("extrapolation", extrapolation, EXTRAPOLATIONS)
+        check_positive("step", step)
+        self.slosh, self.rigid = slosh, rigid
+        self.H, self.master, self.extrapolation = float(step), master, extrapolation
+        self.tol, self.max_iter, self.relaxation = tol, int(max_iter), relaxation
+        self.max_halvings = max_halvings
+        self.iface = _Interface(force)
+        self.iqn_v: list[np.ndarray] = []
+        self.iqn_w: list[np.ndarray] = []
+
+    # -- one communication step of each kind --------------------------------------------
+    def _exchange_start(self):
+        """Outputs at t_n: the tank's kinematics and the slosh load."""
+        return self.rigid.get(KINEMATICS), self.slosh.get(self.iface.names)
+
+    def _sweep(self, t, h, force, k0):
+        """Tank step with ``force`` held, then the liquid with the tank's mean acceleration.
+        Returns (ok, new force, tank kinematics at t + h)."""
+        self.rigid.set(LOADS, force)
+        if not self.rigid.step(t, h):
+            return False, None, None
+        k1 = self.rigid.get(KINEMATICS)
+        self.slosh.set(KINEMATICS, _kin_with_mean_accel(k0, k1, h))
+        if not self.slosh.step(t, h):
+            return False, None, None
+        return True, self.slosh.get(self.iface.names), k1
+
+    def _explicit(self, t, h, k0, f0):
+        force = self.iface.predict(self.extrapolation)
+        if self.master == "jacobi":
+            kin = k0.copy()
+            if self.extrapolation == "linear" and hasattr(self, "_k_prev"):
+                kin[6:9] = k0[6:9] + 0.5 * (k0[6:9] - self._k_prev[6:9])
+            self.slosh.set(KINEMATICS, kin)
+            self.rigid.set(LOADS, force)
+            ok = self.slosh.step(t, h) and self.rigid.step(t, h)
+            return ok, 1, 0.0
+        ok, _, _ = self._sweep(t, h, force, k0)
+        return ok, 1, 0.0
+
+    def _implicit(self, t, h, k0):
+        s_slosh, s_rigid = self.slosh.get_state(), self.rigid.get_state()
+        try:
+            x = self.iface.predict(self.extrapolation)
+            r_prev = x_prev = xt_prev = None
+            omega = self.relaxation
+            scale = 1.0 + np.linalg.norm(x)
+            for k in range(1, self.max_iter + 1):
+                ok, xt, _ = self._sweep(t, h, x, k0)
+                if not ok:
+                    return False, k, math.inf
+                r = xt - x
+                res = float(np.linalg.norm(r)) / scale
+                if res <= self.tol:
+                    return True, k, res
+                self.slosh.set_state(s_slosh)
+                self.rigid.set_state(s_rigid)
+                if self.master == "iterative":
+                    x = x + omega * r
+                elif self.master == "aitken":
+                    if r_prev is not None:
+                        dr = r - r_prev
+                        denom = float(dr @ dr)
+                        if denom > 0.0:
+                            omega = -omega * float(r_prev @ dr) / denom
+                    x = x + omega * r
+                else:
+                    x = self._iqn_update(x, xt, r, x_prev, xt_prev, r_prev)
+                r_prev, x_prev, xt_prev = r, x, xt
+            return True, self.max_iter, res  # not converged: reported in the table
+        finally:
+            self.slosh.free_state(s_slosh)
+            self.rigid.free_state(s_rigid)
+
+    def _iqn_update(self, x, xt, r, x_prev, xt_prev, r_prev):
+        """IQN-ILS: x+ = xt + W alpha with V alpha ~ -r (least squares); columns from this
+        step's iterations (secant differences of residuals V and of outputs W)."""
+        if r_prev is not None:
+            self.iqn_v.insert(0, r - r_prev)
+            self.iqn_w.insert(0, xt - xt_prev)
+            del self.iqn_v[IQN_COLUMNS:], self.iqn_w[IQN_COLUMNS:]
+        if not self.iqn_v:
+            return x + self.relaxation * r
+        V = np.column_stack(self.iqn_v)
+        W = np.column_stack(self.iqn_w)
+        alpha, *_ = np.linalg.lstsq(V, -r, rcond=None)
+        return xt + W @ alpha
+
+    # -- the run -----------------------------------------------------------------------------
+    def run(self, t_end: float, t0: float = 0.0, progress: bool = False) -> CosimResult:
+        n_steps = int(round((t_end - t0) / self.H))
+        rows = [self._row(t0, 1, 0.0)]
+        k_out, f_out = self._exchange_start()
+        self.iface.push(f_out)
+        wall0 = _time.perf_counter()
+        success, message = True, "completed"
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=n_steps, desc=f"cosim {self.master}", unit="step")
+        try:
+            for n in range(n_steps):
+                t = t0 + n * self.H
+                its, res = self._advance(t, self.H, k_out)
+                self._k_prev = k_out
+                k_out, f_out = self._exchange_start()
+                self.iface.push(f_out)
+                rows.append(self._row(t0 + (n + 1) * self.H, its, res))
+                if bar is not None:
+                    bar.update(1)
+        except (CouplingError, SloshError) as exc:
+            success, message = False, str(exc)
+        finally:
+            if bar is not None:
+                bar.close()
+        table = np.zeros(len(rows), dtype=[(c, "f8") for c in ROW])
+        for i, r in enumerate(rows):
+            for c in ROW:
+                table[c][i] = r[c]
+        return CosimResult(table, success, message, _time.perf_counter() - wall0,
+                           extra={"master": self.master, "step": self.H})
+
+    def _advance(self, t, h, k0):
+        """One communication step; on a discarded step, retry from the saved states with
+        the step split in halves (up to ``max_halvings`` times)."""
+        for halving in range(self.max_halvings + 1):
+            states = (self.slosh.get_state(), self.rigid.get_state())
+            try:
+                n_sub = 2**halving
+                hs = h / n_sub
+                total_its, res, ok = 0, 0.0, True
+                kin = k0
+                for j in range(n_sub):
+                    ts = t + j * hs
+                    if j > 0:
+                        kin = self.rigid.get(KINEMATICS)
+                    if self.master in ("jacobi", "gauss-seidel"):
+                        ok, its, r = self._explicit(ts, hs, kin, None)
+                    else:
+                        ok, its, r = self._implicit(ts, hs, kin)
+                    total_its, res = total_its + its, max(res, r)
+                    if not ok:
+                        break
+                    if j < n_sub - 1:
+                        self.iface.push(self.slosh.get(self.iface.names))
+                if ok:
+                    return total_its, res
+                self.slosh.set_state(states[0])
+                self.rigid.set_state(states[1])
+            finally:
+                self.slosh.free_state(states[0])
+                self.rigid.free_state(states[1])
+        raise CouplingError(f"step at t = {t:.6g} s discarded even with H / {2**self.max_halvings:g}; "
+                            f"slosh log: {self.slosh.messages[-2:]}")
+
+    def _row(self, t, its, res) -> dict:
+        k = self.rigid.get(KINEMATICS)
+        f = self.slosh.get(LOADS)
+        fm = self.slosh.get(MEAN_LOADS)
+        e = self.slosh.get(("eta_left", "eta_right", "liquid_px"))
+        row = dict(zip(KINEMATICS, k))
+        row.update(zip(LOADS, f))
+        row.update(zip(MEAN_LOADS, fm))
+        row.update(time=t, eta_left=e[0], eta_right=e[1], liquid_px=e[2], iterations=its, residual=res)
+        return row
+
+
+# ------------------------------------------------------------------------------------------
+# Scenes as co-simulations
+# ------------------------------------------------------------------------------------------
+SLOSH_FROM_SPH = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
+                  "artificial_viscosity", "delta_sph", "wall", "density_error_limit")
+RIGID_FROM_BODY = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0",
+                   "vy0", "omega0", "push_amplitude", "push_omega")
+
+
+def fmu_parameters(scene) -> tuple[dict, dict]:
+    """The slosh and rigid-tank FMU parameters of a coupled scene (same physics as the
+    monolithic solver: the same c0 from the same max_accel)."""
+    from .monolithic import BodySpec
+    spec = BodySpec.from_scene(scene)
+    t, liq = scene.tank, scene.liquid
+    m_liq = liq.rho * t.length * liq.fill_depth
+    slosh = dict(tank_length=t.length, tank_height=t.height, fill_depth=liq.fill_depth,
+                 tank_width=t.width, cm_x=t.cm_x, cm_y=t.cm_y, probe_x=scene.probe_x, rho=liq.rho,
+                 viscosity=liq.viscosity, gravity=liq.gravity,
+                 max_accel=abs(spec.push_amplitude) / (spec.mass + m_liq))
+    slosh.update({k: getattr(scene.sph, k) for k in SLOSH_FROM_SPH})
+    rigid = {k: getattr(spec, k) for k in RIGID_FROM_BODY}
+    rigid["gravity"] = liq.gravity
+    return slosh, rigid
+
+
+def ensure_fmus(fmu_dir="dist"):
+    """Paths of SloshTank.fmu and RigidTank.fmu in ``fmu_dir``, built there (with the
+    project's build_fmu.py) if missing."""
+    from pathlib import Path
+    d = Path(fmu_dir)
+    paths = (d / "SloshTank.fmu", d / "RigidTank.fmu")
+    if not all(p.exists() for p in paths):
+        import importlib.util
+        script = Path(__file__).resolve().parent.parent / "build_fmu.py"
+        if not script.exists():
+            raise CouplingError(f"no FMUs in {d} and no build_fmu.py beside the package to build them")
+        spec = importlib.util.spec_from_file_location("build_fmu", script)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        mod.main(["--out", str(d), "--no-ssd"])
+    return paths
+
+
+def cosimulate(scene, *, master="gauss-seidel", step=0.005, duration=None, fmu_dir="dist",
+               extrapolation="constant", force="mean", tol=1e-6, max_iter=30,
+               progress=False) -> CosimResult:
+    """Run a coupled scene as a co-simulation of the two FMUs under ``master``."""
+    slosh_path, rigid_path = ensure_fmus(fmu_dir)
+    p_slosh, p_rigid = fmu_parameters(scene)
+    slosh = FMUComponent(slosh_path, "slosh", p_slosh)
+    rigid = FMUComponent(rigid_path, "rigid", p_rigid)
+    try:
+        m = Master(slosh, rigid, step, master=master, extrapolation=extrapolation, force=force,
+                   tol=tol, max_iter=max_iter)
+        return m.run(scene.duration if duration is None else duration, progress=progress)
+    finally:
+        slosh.close()
+        rigid.close()
+
+
+def common_times(t_a: np.ndarray, t_b: np.ndarray, digits: int = 9):
+    """Indices into a and b of the times both hold (rounded to ``digits``)."""
+    ra = np.round(t_a, digits)
+    rb = np.round(t_b, digits)
+    common, ia, ib = np.intersect1d(ra, rb, return_indices=True)
+    return ia, ib
+
+
+def errors_against(reference: np.ndarray, table: np.ndarray) -> dict:
+    """max |x - x_ref|, max |vx - vx_ref|, max |Fx - Fx_ref| at the common times."""
+    ia, ib = common_times(reference["time"], table["time"])
+    return {"x": float(np.max(np.abs(table["x"][ib] - reference["x"][ia]))),
+            "vx": float(np.max(np.abs(table["vx"][ib] - reference["vx"][ia]))),
+            "slosh_Fx": float(np.max(np.abs(table["slosh_Fx"][ib] - reference["slosh_Fx"][ia]))),
+            "points": int(ia.size)}
+
+
+def compare(scene, *, steps=(0.02, 0.01, 0.005, 0.0025), masters=MASTERS, duration=None,
+            fmu_dir="dist", progress=False, reference=None):
+    """The monolithic solver and each master over a range of H: a list of dicts with the
+    errors against monolithic (:func:`errors_against`), wall times and iteration counts."""
+    from .monolithic import simulate_coupled
+    duration = scene.duration if duration is None else duration
+    if reference is None:
+        reference = simulate_coupled(scene.replace(output={"sample_interval": min(steps)}),
+                                     duration=duration, progress=progress)
+    rows = [{"master": "monolithic", "step": 0.0, "wall_time": reference.wall_time,
+             "iterations": 1.0, "success": reference.success, "x": 0.0, "vx": 0.0, "slosh_Fx": 0.0}]
+    for master in masters:
+        for h in steps:
+            r = cosimulate(scene, master=master, step=h, duration=duration, fmu_dir=fmu_dir)
+            row = {"master": master, "step": h, "wall_time": r.wall_time,
+                   "iterations": float(np.mean(r.table["iterations"][1:])) if len(r.table) > 1 else 0.0,
+                   "success": r.success, "max_residual": float(np.max(r.table["residual"]))}
+            row.update(errors_against(reference.table, r.table))
+            rows.append(row)
+            if progress:
+                print(row, flush=True)
+    return rows, reference
