@@ -34,7 +34,7 @@ import numba as nb
 import numpy as np
 
 from .boundaries import count_ghosts, ghost_velocity_gradient, make_ghosts
-from .kernels import dwdr, w
+from .kernels import dwdr, w_and_dwdr
 from .neighbours import build_cells, cell_of
 
 
@@ -103,6 +103,10 @@ def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
 
 
 def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
+    # p / rho^2 of every slot once, not once per pair
+    prho2 = np.empty(xs.shape[0])
+    for k in range(xs.shape[0]):
+        prho2[k] = ps[k] / (rhos[k] * rhos[k])
     """Second pass: the rates of every fluid slot, written into ``out`` (n, 7):
     (fx, fy, drho, xsph_x, xsph_y, wall_fx, wall_fy).
 
@@ -153,7 +157,8 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     if r2 >= rs2 or r2 < 1e-24:
                         continue
                     r = math.sqrt(r2)
-                    dw = dwdr(pp.kernel, r, h) / r
+                    wv, dw = w_and_dwdr(pp.kernel, r, h)
+                    dw /= r
                     gx = rx * dw
                     gy = ry * dw
                     mj = ms[j]
@@ -162,9 +167,9 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     dvy = vyi - vys[j]
                     is_g = ghost[j]
                     if is_g:
-                        pterm = pi_pos * inv_rhoi2 + max(ps[j], 0.0) / (rhoj * rhoj)
+                        pterm = pi_pos * inv_rhoi2 + max(prho2[j], 0.0)
                     else:
-                        pterm = pi_ * inv_rhoi2 + ps[j] / (rhoj * rhoj)
+                        pterm = pi_ * inv_rhoi2 + prho2[j]
                     vr = dvx * rx + dvy * ry
                     if use_av and vr < 0.0:
                         mu_ab = h * vr / (r2 + 0.01 * h * h)
@@ -188,7 +193,7 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     if use_delta:
                         drho_h = hydro * (pp.gxb * rx + pp.gyb * ry)
                         drho += dcoef * vj * (rhoi - rhoj - drho_h) * (rx * gx + ry * gy) / r2
-                    wij = w(pp.kernel, r, h) * vj
+                    wij = wv * vj
                     xsx -= wij * dvx
                     xsy -= wij * dvy
         out[i, 0] = fx

@@ -97,3 +97,25 @@ def dwdr(kind: int, r: float, h: float) -> float:
             return _CUBIC_NORM * inv_h3 * (-3.0 * q + 2.25 * q * q)
         t = 2.0 - q
         return -_CUBIC_NORM * inv_h3 * 0.75 * t * t
+
+
+@nb.njit(cache=True, inline="always")
+def w_and_dwdr(kind: int, r: float, h: float):
+    """(W, dW/dr) together: one exponential for the Gaussian (the pair loops need both)."""
+    q = r / h
+    inv_h2 = 1.0 / (h * h)
+    if kind == GAUSSIAN:
+        if q >= 3.0:
+            return 0.0, 0.0
+        e = math.exp(-q * q)
+        c = _GAUSS_NORM * inv_h2
+        return c * (e - _E9), -2.0 * q * c * e / h
+    elif kind == WENDLAND_C2:
+        if q >= 2.0:
+            return 0.0, 0.0
+        t = 1.0 - 0.5 * q
+        t3 = t * t * t
+        c = _WENDLAND_NORM * inv_h2
+        return c * t3 * t * (2.0 * q + 1.0), -5.0 * q * c * t3 / h
+    else:
+        return w(kind, r, h), dwdr(kind, r, h)
