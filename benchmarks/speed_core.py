@@ -6,7 +6,8 @@ Case B geometry (tank 0.96 m x 1.0 m, depth 0.192 m) under the case-B sway
 Wendland C2 kernel (support 2h) and the paper's Gaussian (support 3h), both at h = 1.3 dx.
 
 Each configuration is timed, after a warm-up, as the median over repeats of N calls of
-``SPHSolver.step`` (the whole step: kick, drift, wall guard, ``forces.evaluate``, frame
+``SPHSolver.step`` (each repeat restarts from the same state after the warm-up, so every
+batch does the same work) (the whole step: kick, drift, wall guard, ``forces.evaluate``, frame
 terms, second kick), and of N calls of ``forces.evaluate`` alone on the same state. The
 thread modes are interleaved within each repeat, so their ratios are measured under the
 same machine load:
@@ -590,9 +591,18 @@ def rest_pieces(solver: SPHSolver, motion: SwaySine, dt: float, repeats: int, n:
         solver.pair_params(kin.phi)
         solver.wall_load()
 
+    one = [np.array([0.5 * c.length]), np.array([0.5 * c.fill_depth]), np.zeros(1), np.zeros(1),
+           np.array([c.rho0]), s.m[:1].copy()]
+    args1 = list(evaluate_args(solver))
+    args1[:6] = one
+
+    def dispatch():  # evaluate on one particle: the call's fixed cost (unboxing, allocations)
+        forces.evaluate(*args1)
+
     pieces = [("kicks + drift (numpy)", kicks), ("wall guard", guard),
               ("frame terms (relative_acceleration)", frame),
               ("Python glue (kinematics, pair_params, wall_load)", python),
+              ("(evaluate's fixed cost: a 1-particle call; inside evaluate)", dispatch),
               ("driver: check_health", solver.check_health), ("driver: stable_dt", solver.stable_dt)]
     for _, fn in pieces:
         fn()
@@ -613,11 +623,16 @@ def measure(dx: float, kernel: str, modes, repeats: int, target_s: float) -> dic
         for _ in range(3):
             step()
     set_mode(solver, modes[0])
+    snap = solver.snapshot()
     probe, _ = timed(step, 3)
     n = max(3, int(math.ceil(target_s / probe)))
     res = {m: {"step": [], "step_cpu": [], "eval": [], "eval_cpu": []} for m in modes}
     for _ in range(repeats):
         for mode in modes:
+            # every batch steps the same stretch from the same state: the timings see the
+            # same work, and the run never reaches the inviscid preset's instability (the
+            # Wendland kernel at h = 1.3 dx blows up after about 1.5 s of case B)
+            solver.restore(snap)
             set_mode(solver, mode)
             w, cpu = timed(step, n)
             res[mode]["step"].append(w)
@@ -626,7 +641,9 @@ def measure(dx: float, kernel: str, modes, repeats: int, target_s: float) -> dic
             w, cpu = timed(lambda: forces.evaluate(*args), n)
             res[mode]["eval"].append(w)
             res[mode]["eval_cpu"].append(cpu)
+    solver.check_health()
     out = {"dx": dx, "kernel": kernel, "n": solver.state.n, "dt": dt, "steps_per_repeat": n,
+           "t_end": solver.time,
            "repeats": repeats, "solver": solver, "motion": motion}
     for mode in modes:
         d = {k: statistics.median(v) for k, v in res[mode].items()}
@@ -672,7 +689,7 @@ def report(runs, profiles, rests, exps, case_a, argv, modes, started, load0, loa
          "CPU/wall is the process's CPU time over wall time (one-thread runs: < 1 means it "
          "waited for a core, so the CPU column is the better estimate of the code's speed; "
          "with N threads it can reach N).", ""]
-    hdr = ["dx (mm)", "kernel", "particles", "mode", "step (ms, wall)", "µs / particle-step (wall)",
+    hdr = ["dx (mm)", "kernel", "particles", "N steps", "mode", "step (ms, wall)", "µs / particle-step (wall)",
            "µs / particle-step (CPU)", "evaluate µs/p (wall)", "evaluate µs/p (CPU)", "rest µs/p",
            "evaluate share", "CPU/wall", "step spread (min–max ms)"]
     rows = []
@@ -682,7 +699,8 @@ def report(runs, profiles, rests, exps, case_a, argv, modes, started, load0, loa
             d = run[mode]
             one = mode != "prange xN"
             st, ev = (d["step_cpu"], d["eval_cpu"]) if one else (d["step"], d["eval"])
-            rows.append([f"{1e3 * run['dx']:g}", run["kernel"], n, mode, f"{1e3 * d['step']:.2f}",
+            rows.append([f"{1e3 * run['dx']:g}", run["kernel"], n, run["steps_per_repeat"], mode,
+                         f"{1e3 * d['step']:.2f}",
                          us(d["step"], n), us(d["step_cpu"], n) if one else "–", us(d["eval"], n),
                          us(d["eval_cpu"], n) if one else "–", us(st - ev, n), f"{ev / st:.0%}",
                          f"{d['step_cpu'] / d['step']:.2f}",

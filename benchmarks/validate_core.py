@@ -2,7 +2,10 @@
 
 Paper case A (scene ``paper-a``, 2 s) at dx = 50, 25 (the paper's resolution) and
 12.5 mm, with dt = 2e-4 s scaled with dx (same acoustic CFL number), and paper case B
-(scene ``paper-b``, 15 s, dx = 12 mm, adaptive dt). Each run is set beside the linear
+(scene ``paper-b``, 15 s, dx = 12 mm, adaptive dt) twice: with the paper preset (the
+scene as shipped) and with the ``clean`` preset (Wendland C2, h = 1.5 dx, delta-SPH 0.1,
+artificial viscosity 0.01, no XSPH), because the inviscid paper settings do not last the
+15 s near resonance. Each run is set beside the linear
 modal solution (SPEC §8, :func:`slosh_fmu.references.sway_reference`) computed with the
 SPH liquid's own mass.
 
@@ -76,7 +79,7 @@ def running_mean(signal: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(signal, np.ones(n) / n, mode="same")
 
 
-def run(name: str, dx: float, duration: float | None = None, **sph):
+def run(name: str, dx: float, duration: float | None = None, label: str | None = None, **sph):
     scene = load_scene(name).replace(sph={"dx": dx, **sph})
     t0, c0 = time.perf_counter(), time.process_time()
     r = simulate(scene, duration=duration)
@@ -87,12 +90,15 @@ def run(name: str, dx: float, duration: float | None = None, **sph):
     sim_t = float(r.table["time"][-1])
     threads = numba.get_num_threads()
     threshold = getattr(forces, "PARALLEL_MIN_PARTICLES", 0)
-    info = dict(case=name, dx=dx, dt=sph.get("dt", scene.sph.dt), particles=r.particle_count,
+    info = dict(case=label or name, dx=dx, dt=sph.get("dt", scene.sph.dt), particles=r.particle_count,
+                preset=scene.sph.preset, kernel=scene.sph.kernel, h_over_dx=scene.sph.h_over_dx,
+                xsph=scene.sph.xsph, artificial_viscosity=scene.sph.artificial_viscosity,
+                delta_sph=scene.sph.delta_sph, duration=scene.duration if duration is None else duration,
                 threads=threads, threaded_loops=threads > 1 and r.particle_count >= threshold,
                 steps=r.steps, sim_time=sim_t, wall_s=wall, cpu_s=cpu,
                 wall_per_sim_s=wall / sim_t if sim_t > 0 else float("nan"),
                 us_per_particle_step=1e6 * wall / max(r.steps * r.particle_count, 1),
-                success=r.success, c0=r.extra["config"].c0)
+                success=r.success, message=r.message, c0=r.extra["config"].c0)
     return scene, r, ref, info
 
 
@@ -131,13 +137,23 @@ def case_a_metrics(scene, r, ref, info) -> dict:
 
 
 def window_metrics(sph: np.ndarray, lin: np.ndarray, sel: np.ndarray, prefix: str) -> dict:
+    sel = sel & np.isfinite(sph)  # eta is NaN where no liquid lies under the probe
     a, b = sph[sel], lin[sel]
     amp_lin = float(np.max(np.abs(b)))
     return {f"{prefix}_amp_sph": float(np.max(np.abs(a))), f"{prefix}_amp_lin": amp_lin,
             f"{prefix}_amp_ratio": float(np.max(np.abs(a))) / amp_lin,
+            f"{prefix}_crest_ratio": float(np.max(a)) / float(np.max(b)),
+            f"{prefix}_trough_ratio": float(np.min(a)) / float(np.min(b)),
+            f"{prefix}_height_ratio": float(np.ptp(a)) / float(np.ptp(b)),
             f"{prefix}_corr": corr(a, b), f"{prefix}_maxerr": float(np.max(np.abs(a - b))),
             f"{prefix}_maxerr_rel": float(np.max(np.abs(a - b))) / amp_lin,
             f"{prefix}_rms_rel": rms(a - b) / amp_lin}
+
+
+#: case-B windows (s): the first 5 s (issue 2), the first 4 s (before the paper preset's
+#: breakdown, see the plot), and how the rest departs
+B_WINDOWS = {"0-4": (0.0, 4.0), "0-5": (0.0, 5.0), "5-15": (5.0, 15.0), "5-10": (5.0, 10.0),
+             "10-15": (10.0, 15.0)}
 
 
 def case_b_metrics(scene, r, ref, info) -> dict:
@@ -147,12 +163,14 @@ def case_b_metrics(scene, r, ref, info) -> dict:
     # the slosh force includes the tank-frame inertia of the whole liquid, -m_liq s'':
     # compare also its sloshing part F + m_liq s'' (what the waves add)
     inertia = r.liquid_mass * ref.accel
-    windows = {"0-5": t <= CASE_B_SPLIT + 1e-9, "5-15": t >= CASE_B_SPLIT - 1e-9}
-    if t[-1] > 10.0:
-        windows.update({"5-10": (t >= 5.0 - 1e-9) & (t <= 10.0 + 1e-9), "10-15": t >= 10.0 - 1e-9})
-    for label, sel in windows.items():
-        if sel.sum() < 10 or (label != "0-5" and t[-1] < CASE_B_SPLIT + 1.0):
+    seen = set()
+    for label, (a, b) in B_WINDOWS.items():
+        span = (a, round(min(b, float(t[-1])), 1))
+        if t[-1] < a + 0.5 or span in seen:  # not far enough into this window, or a repeat
             continue
+        seen.add(span)
+        sel = (t >= a - 1e-9) & (t <= b + 1e-9)
+        m[f"win_{label}_end"] = float(min(b, t[-1]))
         m.update(window_metrics(T["eta_left"], ref.eta_left, sel, f"eta_left_{label}"))
         m.update(window_metrics(T["slosh_Fx"], ref.force_x, sel, f"fx_{label}"))
         m.update(window_metrics(T["slosh_Fx"] + inertia, ref.force_x + inertia, sel, f"fxwave_{label}"))
@@ -176,7 +194,7 @@ def table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(out)
 
 
-def render(a_runs: list[dict], b_run: dict | None, argv: list[str]) -> str:
+def render(a_runs: list[dict], b_runs: list[dict], argv: list[str]) -> str:
     parts = ["# Core validation against linear potential flow",
              "",
              f"`python benchmarks/validate_core.py {' '.join(argv)}`".replace(" `", "`"),
@@ -216,7 +234,7 @@ def render(a_runs: list[dict], b_run: dict | None, argv: list[str]) -> str:
         if len(a_runs) > 1:
             parts += ["Convergence as dx halves (ratio = coarse / fine error; observed order "
                       "p = log2 ratio):", ""]
-            hdr = ["dx (mm) → (mm)", "rms η ratio", "p (rms η)", "|err 2 s| ratio",
+            hdr = ["dx (mm) → (mm)", "rms η ratio", "p (rms η)", "abs err 2 s ratio",
                    "F mean rms ratio", "p (F mean rms)"]
             rows = []
             for c, f in zip(a_runs[:-1], a_runs[1:]):
@@ -227,31 +245,43 @@ def render(a_runs: list[dict], b_run: dict | None, argv: list[str]) -> str:
                              fmt(math.log2(r_eta), "+.2f"), fmt(r_e2, ".2f"), fmt(r_f, ".2f"),
                              fmt(math.log2(r_f), "+.2f")])
             parts += [table(hdr, rows), ""]
-    if b_run is not None:
-        m = b_run
-        parts += ["## Paper case B (0.96 m tank, depth 0.192 m, D = 5 mm, ω = 4.387 rad/s "
-                  "= 1.038 ω1; paper preset)",
+    for m in b_runs:
+        settings = (f"preset `{m.get('preset', 'paper')}`: {m.get('kernel', 'gaussian')} kernel, "
+                    f"h = {fmt(m.get('h_over_dx', 1.3))} dx, XSPH {fmt(m.get('xsph', 0.3))}, "
+                    f"AV α = {fmt(m.get('artificial_viscosity', 0.0))}, "
+                    f"δ-SPH {fmt(m.get('delta_sph', 0.0))}")
+        stop = ("ran to the end" if m.get("success", True) else
+                f"**stopped at t = {m['sim_time']:.2f} s: {m.get('message', 'diverged')}**")
+        parts += [f"## Paper case B (0.96 m tank, depth 0.192 m, D = 5 mm, ω = 4.387 rad/s "
+                  f"= 1.038 ω1), {settings}",
                   "",
                   f"dx = {1e3 * m['dx']:g} mm, {m['particles']} particles, adaptive dt "
-                  f"({m['steps']} steps, mean dt = {m['sim_time'] / max(m['steps'], 1):.3g} s), "
-                  f"{m['sim_time']:g} s simulated in {m['wall_s']:.1f} s wall "
-                  f"(CPU {fmt(m.get('cpu_s'), '.1f')} s, {fmt(m.get('threads'))} thread(s); "
-                  f"{m['wall_per_sim_s']:.1f} s wall per simulated s).",
+                  f"({m['steps']} steps, mean dt = {m['sim_time'] / max(m['steps'], 1):.3g} s); "
+                  f"{m['sim_time']:.2f} s of {fmt(m.get('duration', 15.0))} s simulated, {stop}; "
+                  f"{m['wall_s']:.1f} s wall (CPU {fmt(m.get('cpu_s'), '.1f')} s, "
+                  f"{fmt(m.get('threads'))} thread(s); {m['wall_per_sim_s']:.1f} s wall per simulated s).",
                   "",
-                  "F wave = slosh_Fx + m_liq s'' (the force less the rigid inertia of the "
-                  "whole liquid, i.e. what the waves add).",
+                  "amp = max|·| over the window; crest / trough ratio = max / min of SPH over "
+                  "those of linear theory; height ratio = (max − min) SPH / linear. F wave = "
+                  "slosh_Fx + m_liq s'' (the force less the rigid inertia of the whole liquid: "
+                  "what the waves add).",
                   ""]
-        hdr = ["signal", "window (s)", "amp SPH", "amp linear", "amp ratio", "corr",
-               "max err", "max err / amp lin", "rms err / amp lin"]
+        hdr = ["signal", "window (s)", "amp SPH", "amp linear", "amp ratio", "crest ratio",
+               "trough ratio", "height ratio", "corr", "max err", "max err / amp lin",
+               "rms err / amp lin"]
         rows = []
-        for sig, unit, scale in (("eta_left", "mm", 1e3), ("fx", "N/m", 1.0), ("fxwave", "N/m", 1.0)):
+        for sig, scale in (("eta_left", 1e3), ("fx", 1.0), ("fxwave", 1.0)):
             label = {"eta_left": "η left (mm)", "fx": "slosh_Fx (N/m)", "fxwave": "F wave (N/m)"}[sig]
-            for win in ("0-5", "5-15", "5-10", "10-15"):
+            for win, (a, b) in B_WINDOWS.items():
                 k = f"{sig}_{win}"
                 if f"{k}_corr" not in m:
                     continue
-                rows.append([label, win.replace("-", "–"), fmt(scale * m[f"{k}_amp_sph"], ".3g"),
+                end_t = m.get(f"win_{win}_end", b)
+                span = f"{a:g}–{end_t:.3g}" if end_t < b - 1e-6 else f"{a:g}–{b:g}"
+                rows.append([label, span, fmt(scale * m[f"{k}_amp_sph"], ".3g"),
                              fmt(scale * m[f"{k}_amp_lin"], ".3g"), fmt(m[f"{k}_amp_ratio"], ".3f"),
+                             fmt(m.get(f"{k}_crest_ratio"), ".3f"), fmt(m.get(f"{k}_trough_ratio"), ".3f"),
+                             fmt(m.get(f"{k}_height_ratio"), ".3f"),
                              fmt(m[f"{k}_corr"], ".3f"), fmt(scale * m[f"{k}_maxerr"], ".3g"),
                              fmt(m[f"{k}_maxerr_rel"], ".1%"), fmt(m[f"{k}_rms_rel"], ".1%")])
         parts += [table(hdr, rows), ""]
@@ -290,35 +320,49 @@ def read_csv(path: Path) -> dict:
     return runs
 
 
-def save_case_b(scene, r, ref, out: Path) -> None:
+def save_case_b(b_tables: list, out: Path) -> None:
+    """Plot eta_left and slosh_Fx of the case-B runs against linear theory; CSV beside it."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    T = r.table
-    t = T["time"]
-    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    axes[0].plot(t, 1e3 * T["eta_left"], lw=1.0, label=f"SPH, dx = {1e3 * scene.sph.dx:g} mm")
-    axes[0].plot(t, 1e3 * ref.eta_left, "--", lw=1.0, label="linear potential flow")
+    fig, axes = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True)
+    t_long, ref_long = None, None
+    cols, names = [], []
+    for label, scene, r, ref in b_tables:
+        T = r.table
+        stop = "" if r.success else f", stopped at {T['time'][-1]:.2f} s"
+        name = f"SPH {label} (dx = {1e3 * scene.sph.dx:g} mm{stop})"
+        axes[0].plot(T["time"], 1e3 * T["eta_left"], lw=0.9, label=name)
+        axes[1].plot(T["time"], T["slosh_Fx"], lw=0.9, label=name)
+        if t_long is None or T["time"][-1] > t_long[-1]:
+            t_long, ref_long = T["time"], ref
+        cols.append(r.table)
+        names.append(label)
+    axes[0].plot(t_long, 1e3 * ref_long.eta_left, "k--", lw=1.0, label="linear potential flow")
+    axes[1].plot(t_long, ref_long.force_x, "k--", lw=1.0, label="linear potential flow")
     axes[0].set_ylabel("η at left wall (mm)")
-    axes[0].axvline(CASE_B_SPLIT, color="0.6", lw=0.8)
-    axes[0].legend(loc="upper left", fontsize=8)
-    axes[0].grid(alpha=0.3)
-    axes[0].set_title("Paper case B: D = 5 mm, ω = 4.387 rad/s (ω1 = 4.228 rad/s)")
-    axes[1].plot(t, T["slosh_Fx"], lw=1.0, label="SPH")
-    axes[1].plot(t, ref.force_x, "--", lw=1.0, label="linear")
     axes[1].set_ylabel("slosh_Fx (N/m)")
     axes[1].set_xlabel("time (s)")
-    axes[1].axvline(CASE_B_SPLIT, color="0.6", lw=0.8)
-    axes[1].legend(loc="upper left", fontsize=8)
-    axes[1].grid(alpha=0.3)
+    axes[0].set_title("Paper case B: D = 5 mm, ω = 4.387 rad/s (ω1 = 4.228 rad/s)")
+    for ax in axes:
+        ax.axvline(CASE_B_SPLIT, color="0.6", lw=0.8)
+        ax.legend(loc="upper left", fontsize=8)
+        ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "case_b_eta_left.png", dpi=110)
     plt.close(fig)
-    data = np.column_stack([t, T["eta_left"], ref.eta_left, T["slosh_Fx"], ref.force_x])
-    np.savetxt(out / "case_b_timeseries.csv", data, delimiter=",", fmt="%.6g",
-               header="time,eta_left_sph,eta_left_linear,slosh_Fx_sph,slosh_Fx_linear", comments="")
+    data = [t_long, ref_long.eta_left, ref_long.force_x]
+    header = ["time", "eta_left_linear", "slosh_Fx_linear"]
+    for label, T in zip(names, cols):
+        for col in ("eta_left", "slosh_Fx"):
+            v = np.full(t_long.shape, np.nan)
+            v[:len(T)] = T[col]
+            data.append(v)
+            header.append(f"{col}_sph_{label}")
+    np.savetxt(out / "case_b_timeseries.csv", np.column_stack(data), delimiter=",", fmt="%.6g",
+               header=",".join(header), comments="")
 
 
 def main(argv=None) -> int:
@@ -337,8 +381,6 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     args = ap.parse_args(argv)
     if args.threads:
-        import numba
-
         numba.set_num_threads(args.threads)
     args.out.mkdir(parents=True, exist_ok=True)
     a_dx = CASE_A_DX[:2] if (args.quick or args.no_fine) else CASE_A_DX
@@ -350,28 +392,31 @@ def main(argv=None) -> int:
     csv_path = args.out / f"validate_core{suffix}.csv"
 
     a_runs: list[dict] = []
-    b_run = None
+    b_runs: list[dict] = []
+    b_tables: list = []
     old = read_csv(csv_path) if args.reuse else {}
 
     def flush():
-        md = render(a_runs, b_run, argv)
+        md = render(a_runs, b_runs, argv)
         md_path.write_text(md + "\n")
-        write_csv(csv_path, a_runs + ([b_run] if b_run else []))
+        write_csv(csv_path, a_runs + b_runs)
         return md
 
     # cheapest first; the 12.5 mm case A (about 14 min on 2 cores) last
-    plan = [("A", dx) for dx in a_dx[:2]] + [("B", CASE_B_DX)] + [("A", dx) for dx in a_dx[2:]]
+    b_presets = ("paper",) if args.quick else ("paper", "clean")
+    plan = ([("A", dx) for dx in a_dx[:2]] + [("B-" + p, CASE_B_DX) for p in b_presets]
+            + [("A", dx) for dx in a_dx[2:]])
     if args.only:
-        plan = [item for item in plan if item[0] == args.only]
+        plan = [item for item in plan if item[0][0] == args.only]
     for case, dx in plan:
-        key = ("paper-a" if case == "A" else "paper-b", dx)
+        key = ("paper-a" if case == "A" else "paper-b/" + case[2:], dx)
         if key in old:
             print(f"case {case}, dx = {dx} m: kept from {csv_path.name}", flush=True)
             if case == "A":
                 a_runs.append(old[key])
                 a_runs.sort(key=lambda m: -m["dx"])
             else:
-                b_run = old[key]
+                b_runs.append(old[key])
             continue
         if case == "A":
             dt = PAPER_DT_A * dx / PAPER_DX_A
@@ -380,11 +425,14 @@ def main(argv=None) -> int:
             a_runs.append(case_a_metrics(scene, r, ref, info))
             a_runs.sort(key=lambda m: -m["dx"])
         else:
-            print(f"case B, dx = {dx} m, {b_duration or 15} s ...", flush=True)
-            scene, r, ref, info = run("paper-b", dx, duration=b_duration)
-            b_run = case_b_metrics(scene, r, ref, info)
+            preset = case[2:]
+            print(f"case B ({preset} preset), dx = {dx} m, {b_duration or 15} s ...", flush=True)
+            sph = {} if preset == "paper" else {"preset": preset}
+            scene, r, ref, info = run("paper-b", dx, duration=b_duration, label=key[0], **sph)
+            b_runs.append(case_b_metrics(scene, r, ref, info))
+            b_tables.append((preset, scene, r, ref))
             if not args.quick:
-                save_case_b(scene, r, ref, args.out)
+                save_case_b(b_tables, args.out)
         print(f"  done in {info['wall_s']:.1f} s ({info['steps']} steps, "
               f"{info['us_per_particle_step']:.2f} us per particle-step overall)", flush=True)
         flush()

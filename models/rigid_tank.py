@@ -17,6 +17,7 @@ FMU: a failed or refused step returns Discard and logs why, bad parameters raise
 exitInitializationMode with a message naming the parameter, its value and what is allowed.
 """
 
+import functools
 import importlib
 import math
 import pickle
@@ -47,6 +48,34 @@ def load_support(resources):
     return support, importlib.import_module(name).__version__
 
 
+def keep_alive_for_wrapper(slave):
+    """Take the references that pythonfmu 0.7.0's C++ wrapper drops twice.
+
+    When a Python exception reaches the wrapper, ``handle_py_exception`` releases the
+    instance, its class and its log queue (``cleanPyObject``), and ``fmi2FreeInstance``
+    releases them again: one Py_DECREF too many each, a use-after-free in the host. Called
+    just before this slave raises on purpose, so that the counts come out right.
+    """
+    import ctypes
+    for obj in (slave, type(slave), slave.log_queue):
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
+
+
+def fmi_boundary(method):
+    """Wrap an FMI entry point of the slave: an exception is logged and re-raised with the
+    references pythonfmu's wrapper will drop taken first (:func:`keep_alive_for_wrapper`),
+    so that an error status never becomes a crash."""
+    @functools.wraps(method)
+    def wrapper(self, *args):
+        try:
+            return method(self, *args)
+        except Exception as exc:
+            self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+            self._raising()
+            raise
+    return wrapper
+
+
 class RigidTank(Fmi2Slave):
     """The rigid-tank FMU's slave: FMI glue around ``fmu_support.RigidTankModel``."""
 
@@ -57,6 +86,7 @@ class RigidTank(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self._in_wrapper = "logger" in kwargs    # instantiated by pythonfmu's C++ wrapper
         self._support, self.version = load_support(self.resources)
         specs = self._support.RIGID_TANK_VARIABLES
         self._values = self._support.start_values(specs)
@@ -133,6 +163,7 @@ class RigidTank(Fmi2Slave):
             msg = f"RigidTank {kind}: {exc}"
             self.log(msg + ("" if isinstance(exc, ValueError) else "\n" + traceback.format_exc()),
                      Fmi2Status.error)
+            self._raising()
             raise self._support.ParameterError(msg) from None
         self._mode = "running"
 
@@ -161,11 +192,26 @@ class RigidTank(Fmi2Slave):
             return self._discard(outcome.message)
         return True
 
+    def _raising(self):
+        if self._in_wrapper:
+            keep_alive_for_wrapper(self)
+
+    # pythonfmu's own accessors raise on a wrong value reference or type
+    set_real = fmi_boundary(Fmi2Slave.set_real)
+    set_integer = fmi_boundary(Fmi2Slave.set_integer)
+    set_boolean = fmi_boundary(Fmi2Slave.set_boolean)
+    set_string = fmi_boundary(Fmi2Slave.set_string)
+    get_real = fmi_boundary(Fmi2Slave.get_real)
+    get_integer = fmi_boundary(Fmi2Slave.get_integer)
+    get_boolean = fmi_boundary(Fmi2Slave.get_boolean)
+    get_string = fmi_boundary(Fmi2Slave.get_string)
+
     def _discard(self, msg):
         self.log(msg, Fmi2Status.discard)
         return False
 
     # -- FMU state -------------------------------------------------------------------------
+    @fmi_boundary
     def _get_fmu_state(self):
         return {"values": dict(self._values), "mode": self._mode, "t0": self._t0,
                 "built_from": self._built_from,
@@ -187,6 +233,7 @@ class RigidTank(Fmi2Slave):
         except Exception as exc:
             msg = f"setFMUstate failed: {type(exc).__name__}: {exc}"
             self.log(msg + "\n" + traceback.format_exc(), Fmi2Status.error)
+            self._raising()
             raise RuntimeError(msg) from None
 
     @staticmethod

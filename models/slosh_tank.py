@@ -19,6 +19,7 @@ any exception into fmi2Fatal); the message names the parameter, its value and wh
 allowed. No other exception leaves this class.
 """
 
+import functools
 import importlib
 import math
 import pickle
@@ -49,6 +50,34 @@ def load_support(resources):
     return support, importlib.import_module(name).__version__
 
 
+def keep_alive_for_wrapper(slave):
+    """Take the references that pythonfmu 0.7.0's C++ wrapper drops twice.
+
+    When a Python exception reaches the wrapper, ``handle_py_exception`` releases the
+    instance, its class and its log queue (``cleanPyObject``), and ``fmi2FreeInstance``
+    releases them again: one Py_DECREF too many each, a use-after-free in the host. Called
+    just before this slave raises on purpose, so that the counts come out right.
+    """
+    import ctypes
+    for obj in (slave, type(slave), slave.log_queue):
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
+
+
+def fmi_boundary(method):
+    """Wrap an FMI entry point of the slave: an exception is logged and re-raised with the
+    references pythonfmu's wrapper will drop taken first (:func:`keep_alive_for_wrapper`),
+    so that an error status never becomes a crash."""
+    @functools.wraps(method)
+    def wrapper(self, *args):
+        try:
+            return method(self, *args)
+        except Exception as exc:
+            self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+            self._raising()
+            raise
+    return wrapper
+
+
 class SloshTank(Fmi2Slave):
     """The slosh FMU's slave: FMI glue around a ``SloshModel`` of ``fmu_support``."""
 
@@ -59,6 +88,7 @@ class SloshTank(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self._in_wrapper = "logger" in kwargs    # instantiated by pythonfmu's C++ wrapper
         self._support, self.version = load_support(self.resources)
         specs = self._support.SLOSH_TANK_VARIABLES
         self._values = self._support.start_values(specs)
@@ -66,6 +96,7 @@ class SloshTank(Fmi2Slave):
         self._params = tuple(s.name for s in specs if s.causality == "parameter")
         self._integers = {s.name for s in specs if s.type == "Integer"}
         self._model = None
+        self._out = None         # the model's outputs, computed once per state
         self._setup = None
         self._built_from = None
         self._t0 = 0.0
@@ -95,8 +126,9 @@ class SloshTank(Fmi2Slave):
                 self._build()
             if self._model is None:
                 return 0 if name in self._integers else 0.0
-            with self._support.numba_threads(self._setup.num_threads):
-                return self._model.outputs()[name]
+            if self._out is None:
+                self._out = self._support.compute(self._setup.num_threads, self._model.outputs)
+            return self._out[name]
         except Exception as exc:  # the FMI boundary: log, never raise into the host
             self.log(f"output {name} could not be computed: {type(exc).__name__}: {exc}",
                      Fmi2Status.error)
@@ -104,22 +136,31 @@ class SloshTank(Fmi2Slave):
 
     # -- model ---------------------------------------------------------------------------
     def _signature(self):
-        return tuple(self._values[n] for n in self._params + self._inputs) + (self._t0,)
+        """What the model is built from: the parameters, the start time and the inputs
+        (the initial kinematics), in that order."""
+        return ((self._t0,) + tuple(self._values[n] for n in self._params)
+                + tuple(self._values[n] for n in self._inputs))
 
-    def _stale(self):
-        return self._model is None or self._built_from != self._signature()
+    def _stale(self, inputs=True):
+        """Whether the model must be (re)built; ``inputs=False`` ignores the inputs (a
+        restored state replaces the initial kinematics anyway)."""
+        if self._model is None:
+            return True
+        sig = self._signature()
+        n = len(sig) if inputs else len(sig) - len(self._inputs)
+        return self._built_from[:n] != sig[:n]
 
     def _build(self):
         """(Re)build the model from the parameters and the inputs (the initial kinematics)."""
         sup = self._support
         self._model = None
+        self._out = None
         self._setup = sup.slosh_setup(self._values)
         bad = sup.non_finite(self._values, self._inputs)
         if bad:
             raise sup.ParameterError(f"initial input(s) {bad} are not finite")
-        with sup.numba_threads(self._setup.num_threads):
-            self._model = sup.make_slosh_model(self._setup, sup.kinematics_from(self._values),
-                                               self._t0)
+        self._model = sup.compute(self._setup.num_threads, sup.make_slosh_model, self._setup,
+                                  sup.kinematics_from(self._values), self._t0)
         self._built_from = self._signature()
 
     # -- FMI calls -----------------------------------------------------------------------
@@ -138,6 +179,7 @@ class SloshTank(Fmi2Slave):
             msg = f"SloshTank {kind}: {exc}"
             self.log(msg + ("" if isinstance(exc, ValueError) else "\n" + traceback.format_exc()),
                      Fmi2Status.error)
+            self._raising()
             raise self._support.ParameterError(msg) from None
         self._mode = "running"
 
@@ -164,20 +206,38 @@ class SloshTank(Fmi2Slave):
         if bad:
             return self._discard(f"doStep at t = {t!r}: non-finite input(s) {bad}; step "
                                  "refused, the liquid stays at t")
-        with sup.numba_threads(self._setup.num_threads):
-            outcome = self._model.advance(t, H, sup.kinematics_from(self._values))
+        self._out = None
+        outcome = sup.compute(self._setup.num_threads, self._model.advance, t, H,
+                              sup.kinematics_from(self._values))
         if not outcome.ok:
+            if self._setup.max_retries == 0:     # no snapshot was taken: the liquid is lost
+                self._failure = outcome.message
             return self._discard(outcome.message)
         if outcome.retries:
             self.log(f"step from t = {t!r} needed the SPH step halved {outcome.retries} "
                      "time(s)", Fmi2Status.warning)
         return True
 
+    def _raising(self):
+        if self._in_wrapper:
+            keep_alive_for_wrapper(self)
+
+    # pythonfmu's own accessors raise on a wrong value reference or type
+    set_real = fmi_boundary(Fmi2Slave.set_real)
+    set_integer = fmi_boundary(Fmi2Slave.set_integer)
+    set_boolean = fmi_boundary(Fmi2Slave.set_boolean)
+    set_string = fmi_boundary(Fmi2Slave.set_string)
+    get_real = fmi_boundary(Fmi2Slave.get_real)
+    get_integer = fmi_boundary(Fmi2Slave.get_integer)
+    get_boolean = fmi_boundary(Fmi2Slave.get_boolean)
+    get_string = fmi_boundary(Fmi2Slave.get_string)
+
     def _discard(self, msg):
         self.log(msg, Fmi2Status.discard)
         return False
 
     # -- FMU state: the whole model (particle arrays, time, counters), not only scalars ---
+    @fmi_boundary
     def _get_fmu_state(self):
         return {"values": dict(self._values), "mode": self._mode, "t0": self._t0,
                 "failure": self._failure, "built_from": self._built_from,
@@ -190,15 +250,17 @@ class SloshTank(Fmi2Slave):
             if state["model"] is None:
                 self._model = None
             else:
-                if self._stale():
+                if self._stale(inputs=False):
                     self._build()
                 self._model.set_state(state["model"])
+            self._out = None
             self._built_from = state["built_from"]
             self._mode = state["mode"]
             self._failure = state["failure"]
         except Exception as exc:
             msg = f"setFMUstate failed: {type(exc).__name__}: {exc}"
             self.log(msg + "\n" + traceback.format_exc(), Fmi2Status.error)
+            self._raising()
             raise RuntimeError(msg) from None
 
     @staticmethod

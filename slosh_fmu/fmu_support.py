@@ -17,14 +17,13 @@
    ``set_state``), the registry :data:`FIDELITIES` (today only ``'sph'``,
    :class:`SPHSloshModel`) and :class:`RigidTankModel`.
 
-Only the standard library and numba are imported at the top of this module, so that a
-slave can install the cache locator before any kernel module of the bundled package is
-imported; the physics core is imported inside the functions that use it.
+Only the standard library, numba and the package's ``errors`` are imported at the top of
+this module, so that a slave can install the cache locator before any kernel module of the
+bundled package is imported; the physics core is imported inside the functions that use it.
 """
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import hashlib
 import math
@@ -160,7 +159,7 @@ _WORKER_LOCK = threading.Lock()
 
 
 def compute(n_threads: int, fn, *args):
-    """Run ``fn(*args)`` with ``n_threads`` numba threads (:func:`numba_threads`) in this
+    """Run ``fn(*args)`` with ``n_threads`` numba threads (0: numba's default) in this
     process's compute thread and return its result; exceptions propagate.
 
     Inside a pythonfmu FMU, numba code run directly in an FMI call (Python entered from
@@ -168,7 +167,7 @@ def compute(n_threads: int, fn, *args):
     aborts at exit with "corrupted double-linked list" (measured with a 10-line FMU holding
     one ``@njit(parallel=True)`` kernel, fmpy host: 22 of 60 runs; the same kernel in a
     Python thread: 0 of 56). So the slosh FMU does all its numba work in one long-lived
-    worker thread (a hand-off costs some 10 us).
+    worker thread, shared by the instances of a process (a hand-off costs some 30 us).
     """
     global _WORKER
     with _WORKER_LOCK:
@@ -178,25 +177,17 @@ def compute(n_threads: int, fn, *args):
     return _WORKER.submit(_with_threads, n_threads, fn, args).result()
 
 
+_WORKER_THREADS = [0]    # the compute thread's numba thread count (0: numba's default)
+
+
 def _with_threads(n_threads, fn, args):
-    with numba_threads(n_threads):
-        return fn(*args)
-
-
-@contextlib.contextmanager
-def numba_threads(n: int):
-    """Run the block with ``n`` numba threads (0: leave numba's setting), then restore
-    the caller's setting (numba's thread count is per calling thread)."""
-    if n <= 0:
-        yield
-        return
-    import numba
-    previous = numba.get_num_threads()
-    numba.set_num_threads(min(int(n), numba.config.NUMBA_NUM_THREADS))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(previous)
+    """In the compute thread: set its numba thread count when it changes, then run."""
+    if n_threads != _WORKER_THREADS[0]:
+        import numba
+        full = numba.config.NUMBA_NUM_THREADS
+        numba.set_num_threads(full if n_threads <= 0 else min(int(n_threads), full))
+        _WORKER_THREADS[0] = n_threads
+    return fn(*args)
 
 
 # --------------------------------------------------------------------------------------
@@ -301,7 +292,7 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("gravity", 9.81, "m/s2", "gravity, along -y of the inertial frame"),
     _p("dx", 0.02, "m", "particle spacing"),
     _p("kernel", "wendland-c2", None, "SPH kernel: gaussian, wendland-c2 or cubic-spline", "String"),
-    _p("h_over_dx", 1.3, None, "smoothing length h / dx"),
+    _p("h_over_dx", 1.5, None, "smoothing length h / dx (Wendland C2 at 1.3 grows an interior instability in inviscid sloshing; 1.45 is stable)"),
     _p("sound_speed", 0.0, "m/s", "artificial sound speed c0 (0: automatic, SPEC §2)"),
     _p("max_accel", 0.0, "m/s2", "largest |a_C| expected, for the automatic c0"),
     _p("dt", 0.0, "s", "fixed SPH time step (0: adaptive from cfl and force_factor)"),
@@ -495,9 +486,8 @@ def _integer(name: str, value, lo: int, hi: int) -> int:
 def held(kin, s: float):
     """The tank's kinematics a time ``s`` after ``kin`` with its accelerations held:
     v + a s, x + v s + a s^2 / 2 (likewise phi, omega, alpha)."""
-    from .frame import Kinematics
     h = 0.5 * s * s
-    return Kinematics(kin.x + kin.vx * s + kin.ax * h, kin.y + kin.vy * s + kin.ay * h,
+    return type(kin)(kin.x + kin.vx * s + kin.ax * h, kin.y + kin.vy * s + kin.ay * h,
                       kin.phi + kin.omega * s + kin.alpha * h, kin.vx + kin.ax * s,
                       kin.vy + kin.ay * s, kin.omega + kin.alpha * s, kin.ax, kin.ay, kin.alpha)
 
@@ -514,19 +504,21 @@ class SPHSloshModel:
     ``stable_dt`` allows, the last one shortened to end exactly at t + H (two even steps
     instead of a long one and a sliver, as the core's ``advance_to``), with the tank's
     kinematics advanced from ``kin`` by :func:`held`. The step-averaged load is the
-    impulse of the d'Alembert load (trapezoidal, as the leapfrog kicks apply it) plus the
-    wall guard's impulse, divided by H: it equals the liquid's momentum change over the
-    step (minus gravity's impulse) to round-off. A failed step (a blow-up check, a
-    non-finite load) is retried from t with the SPH step (cfl, force_factor or the fixed
-    dt) halved, up to ``max_retries`` times.
+    impulse of the slosh load (trapezoidal over the substeps, as the leapfrog kicks apply
+    it; see :meth:`_substep_load`) plus the wall guard's impulse, divided by H: it equals
+    the liquid's momentum change over the step (minus gravity's impulse) to round-off.
+    A failed step (a blow-up check, a non-finite load) is retried from t with the SPH
+    step (cfl, force_factor or the fixed dt) halved, up to ``max_retries`` times.
     """
 
     name = "sph"
 
     def __init__(self, setup: SloshSetup, kin0, t0: float = 0.0):
+        from .frame import to_inertial
         from .solver import SPHSolver
         from .surface import SurfaceProbes
 
+        self._to_inertial = to_inertial
         self.setup = setup
         self.solver = SPHSolver(setup.config, kinematics=kin0, time=t0)
         c = setup.config
@@ -538,6 +530,20 @@ class SPHSloshModel:
     # -- stepping --------------------------------------------------------------------
     def _slosh_load(self) -> tuple[float, float, float]:
         load = self.solver.slosh_load()
+        if not all(math.isfinite(f) for f in load):
+            raise SimulationDiverged(self.solver.time, "non-finite slosh load", math.nan)
+        return load
+
+    def _substep_load(self, wall, phi: float) -> tuple[float, float, float]:
+        """The slosh load at the end of a substep for the impulse. Inviscid, the ghosts'
+        force and torque on the liquid (which ``kick_drift`` returns anyway) equal the
+        d'Alembert load to round-off (SPEC §5: central pair forces; measured 1e-15
+        relative) at no cost; with viscosity the torque differs, so the d'Alembert load is
+        evaluated (some 17 us, 5 % of an SPH step at 480 particles)."""
+        if self.solver.cfg.viscosity > 0.0:
+            return self._slosh_load()
+        fx, fy = self._to_inertial(phi, -wall.fx, -wall.fy)     # F_L = -A F'_C (eq. 15)
+        load = (fx, fy, -wall.mz)
         if not all(math.isfinite(f) for f in load):
             raise SimulationDiverged(self.solver.time, "non-finite slosh load", math.nan)
         return load
@@ -598,8 +604,7 @@ class SPHSloshModel:
         self._load = self._slosh_load()
 
     def _integrate(self, t: float, H: float, kin, scale: float) -> int:
-        from .frame import to_inertial
-
+        to_inertial = self._to_inertial
         s = self.solver
         base = self.setup.config
         if scale != 1.0:
@@ -620,10 +625,11 @@ class SPHSloshModel:
                 dt = 0.5 * remaining
             t_next = t_end if dt == remaining else s.time + dt
             k = held(kin, t_next - t)
-            s.step(dt, k)
+            wall = s.kick_drift(dt, k.phi)
+            s.complete(dt, k)
             s.time = t_next
             s.check_health()
-            f1 = self._slosh_load()
+            f1 = self._substep_load(wall, k.phi)
             gx, gy = to_inertial(k.phi, s.info.guard_jx, s.info.guard_jy)
             jx += 0.5 * dt * (f0[0] + f1[0]) - gx
             jy += 0.5 * dt * (f0[1] + f1[1]) - gy
@@ -631,8 +637,9 @@ class SPHSloshModel:
             f0 = f1
             steps += 1
         s.time = t_end
-        self._load = f0
-        self._mean = (jx / H, jy / H, jm / H) if steps else f0
+        if steps:
+            self._load = self._slosh_load()
+        self._mean = (jx / H, jy / H, jm / H) if steps else self._load
         self._outputs = None
         return steps
 

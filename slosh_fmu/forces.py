@@ -39,7 +39,10 @@ from .neighbours import build_cells, cell_of
 
 
 class PairParams(NamedTuple):
-    """Scalars the pair loops need (SI units).
+    """Scalars the pair loops need (SI units). Pass ``tuple(params)`` to the numba
+    functions: numba's dispatcher keys named tuples by field types only, so two copies of
+    the package in one process (the checkout and an FMU's bundle) would share, and thrash,
+    one compiled specialisation; a plain tuple does not have that problem.
 
     kernel: kernel id; h: smoothing length; rs: support radius; c0, rho0: equation of
     state; mu: dynamic viscosity (Pa s); alpha: artificial viscosity coefficient; delta:
@@ -66,9 +69,10 @@ class PairParams(NamedTuple):
 
 def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
     """First pass (eq. 7): velocity gradient G (n, 4) = (Gxx, Gxy, Gyx, Gyy) per fluid slot."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = xs.shape[0]
-    inv = 1.0 / pp.cell
-    rs2 = pp.rs * pp.rs
+    inv = 1.0 / cell
+    rs2 = rs * rs
     for i in nb.prange(n):
         if ghost[i]:
             continue
@@ -78,10 +82,10 @@ def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
         gxy = 0.0
         gyx = 0.0
         gyy = 0.0
-        cx, cy = cell_of(xi, yi, pp.xmin, pp.ymin, inv, pp.ncx, pp.ncy)
-        for ny in range(max(cy - 1, 0), min(cy + 2, pp.ncy)):
-            for nx in range(max(cx - 1, 0), min(cx + 2, pp.ncx)):
-                c = ny * pp.ncx + nx
+        cx, cy = cell_of(xi, yi, xmin, ymin, inv, ncx, ncy)
+        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = ny * ncx + nx
                 for j in range(start[c], start[c + 1]):
                     rx = xi - xs[j]
                     ry = yi - ys[j]
@@ -89,7 +93,7 @@ def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
                     if r2 >= rs2 or r2 < 1e-24:
                         continue
                     r = math.sqrt(r2)
-                    f = dwdr(pp.kernel, r, pp.h) / r * ms[j] / rhos[j]
+                    f = dwdr(kernel, r, h) / r * ms[j] / rhos[j]
                     dvx = vxs[j] - vxs[i]
                     dvy = vys[j] - vys[i]
                     gxx += f * rx * dvx
@@ -114,15 +118,15 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
     included); ``wall_f``: force of the ghosts on the particle (N/m); ``eps``: (n, 3)
     strain rate (xx, xy, yy), read only when pp.mu > 0.
     """
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = xs.shape[0]
-    inv = 1.0 / pp.cell
-    rs2 = pp.rs * pp.rs
-    h = pp.h
-    viscous = pp.mu > 0.0
-    use_av = pp.alpha > 0.0
-    use_delta = pp.delta > 0.0
-    dcoef = 2.0 * pp.delta * h * pp.c0
-    hydro = pp.rho0 / (pp.c0 * pp.c0)
+    inv = 1.0 / cell
+    rs2 = rs * rs
+    viscous = mu > 0.0
+    use_av = alpha > 0.0
+    use_delta = delta > 0.0
+    dcoef = 2.0 * delta * h * c0
+    hydro = rho0 / (c0 * c0)
     for i in nb.prange(n):
         if ghost[i]:
             continue
@@ -136,9 +140,9 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
         inv_rhoi2 = 1.0 / (rhoi * rhoi)
         mi = ms[i]
         if viscous:
-            exxi = pp.mu * eps[i, 0] * inv_rhoi2
-            exyi = pp.mu * eps[i, 1] * inv_rhoi2
-            eyyi = pp.mu * eps[i, 2] * inv_rhoi2
+            exxi = mu * eps[i, 0] * inv_rhoi2
+            exyi = mu * eps[i, 1] * inv_rhoi2
+            eyyi = mu * eps[i, 2] * inv_rhoi2
         fx = 0.0
         fy = 0.0
         drho = 0.0
@@ -146,10 +150,10 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
         xsy = 0.0
         wfx = 0.0
         wfy = 0.0
-        cx, cy = cell_of(xi, yi, pp.xmin, pp.ymin, inv, pp.ncx, pp.ncy)
-        for ny in range(max(cy - 1, 0), min(cy + 2, pp.ncy)):
-            for nx in range(max(cx - 1, 0), min(cx + 2, pp.ncx)):
-                c = ny * pp.ncx + nx
+        cx, cy = cell_of(xi, yi, xmin, ymin, inv, ncx, ncy)
+        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = ny * ncx + nx
                 for j in range(start[c], start[c + 1]):
                     rx = xi - xs[j]
                     ry = yi - ys[j]
@@ -157,7 +161,7 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     if r2 >= rs2 or r2 < 1e-24:
                         continue
                     r = math.sqrt(r2)
-                    wv, dw = w_and_dwdr(pp.kernel, r, h)
+                    wv, dw = w_and_dwdr(kernel, r, h)
                     dw /= r
                     gx = rx * dw
                     gy = ry * dw
@@ -173,11 +177,11 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     vr = dvx * rx + dvy * ry
                     if use_av and vr < 0.0:
                         mu_ab = h * vr / (r2 + 0.01 * h * h)
-                        pterm -= pp.alpha * pp.c0 * mu_ab / (0.5 * (rhoi + rhoj))
+                        pterm -= alpha * c0 * mu_ab / (0.5 * (rhoi + rhoj))
                     ax = -mj * pterm * gx
                     ay = -mj * pterm * gy
                     if viscous:
-                        inv_rhoj2 = pp.mu / (rhoj * rhoj)
+                        inv_rhoj2 = mu / (rhoj * rhoj)
                         txx = exxi + eps[j, 0] * inv_rhoj2
                         txy = exyi + eps[j, 1] * inv_rhoj2
                         tyy = eyyi + eps[j, 2] * inv_rhoj2
@@ -191,7 +195,7 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     drho += mj * (dvx * gx + dvy * gy)
                     vj = mj / rhoj
                     if use_delta:
-                        drho_h = hydro * (pp.gxb * rx + pp.gyb * ry)
+                        drho_h = hydro * (gxb * rx + gyb * ry)
                         drho += dcoef * vj * (rhoi - rhoj - drho_h) * (rx * gx + ry * gy) / r2
                     wij = wv * vj
                     xsx -= wij * dvx
@@ -235,13 +239,14 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
     together; data gathered in cell order; the strain-rate pass if mu > 0; the
     interaction pass (threaded if ``parallel``); rates scattered back.
     """
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = x.shape[0]
     p = np.empty(n)
-    tait_pressures(rho, pp.rho0, pp.c0, p)
-    ng = count_ghosts(x, y, length, height, pp.rs, True)
+    tait_pressures(rho, rho0, c0, p)
+    ng = count_ghosts(x, y, length, height, rs, True)
     gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode = make_ghosts(
-        x, y, vx, vy, rho, p, m, length, height, pp.rs, True, noslip, pp.gxb, pp.gyb,
-        pp.rho0, pp.c0, ng)
+        x, y, vx, vy, rho, p, m, length, height, rs, True, noslip, gxb, gyb,
+        rho0, c0, ng)
     nt = n + ng
     ax_ = np.empty(nt)
     ay_ = np.empty(nt)
@@ -249,7 +254,7 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
     ax_[n:] = gx
     ay_[:n] = y
     ay_[n:] = gy
-    order, start = build_cells(ax_, ay_, pp.xmin, pp.ymin, pp.cell, pp.ncx, pp.ncy)
+    order, start = build_cells(ax_, ay_, xmin, ymin, cell, ncx, ncy)
     xs = np.empty(nt)
     ys = np.empty(nt)
     vxs = np.empty(nt)
@@ -278,7 +283,7 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
             ms[k] = gm[g]
             ghost[k] = True
     eps = np.zeros((nt, 3))
-    if pp.mu > 0.0:
+    if mu > 0.0:
         grad_s = np.zeros((nt, 4))
         if parallel:
             velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)

@@ -144,7 +144,7 @@ class SPHSolver:
 
     def _rates_at(self, x, y, vx, vy, rho, phi):
         out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                           self.cfg.noslip, self.pair_params(phi), self.parallel)
+                           self.cfg.noslip, tuple(self.pair_params(phi)), self.parallel)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)

@@ -1,0 +1,219 @@
+"""build_fmu.py: the two FMUs' packaging, modelDescription.xml, bundle and numba cache
+locator, and the SSP system of paper case C (issue 4)."""
+
+import hashlib
+import math
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+import build_fmu
+from slosh_fmu import fmu_support
+
+ROOT = Path(__file__).resolve().parents[1]
+NS = {p: build_fmu.SSD_NS[p] for p in ("ssd", "ssc", "ssv", "osp")}
+FMUS = ("SloshTank", "RigidTank")
+
+
+@pytest.fixture(scope="module")
+def dist(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dist")
+    subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--out", str(out)], check=True,
+                   capture_output=True)
+    return out
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmpy_validation_reports_no_problems(dist, name):
+    assert validate_fmu(str(dist / f"{name}.fmu")) == []
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_capabilities(dist, name):
+    cs = read_model_description(str(dist / f"{name}.fmu")).coSimulation
+    assert cs.modelIdentifier == name
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    assert cs.canHandleVariableCommunicationStepSize
+
+
+def _variables(dist, name):
+    md = read_model_description(str(dist / f"{name}.fmu"))
+    return md, {v.name: v for v in md.modelVariables}
+
+
+def test_slosh_outputs_depend_on_no_input(dist):
+    """The slosh load depends on the liquid's state only (SPEC §5): every output says so,
+    and no initial value depends on the accelerations (no algebraic loop at init)."""
+    md, var = _variables(dist, "SloshTank")
+    assert [u.variable.name for u in md.outputs] == [
+        s.name for s in fmu_support.SLOSH_TANK_VARIABLES if s.causality == "output"]
+    assert all(u.dependencies == [] for u in md.outputs)
+    accelerations = {var[n] for n in ("ax", "ay", "alpha")}
+    for u in md.initialUnknowns:
+        assert not accelerations & set(u.dependencies)
+    fx = next(u for u in md.initialUnknowns if u.variable.name == "slosh_Fx")
+    assert var["phi"] in fx.dependencies and var["dx"] in fx.dependencies
+
+
+def test_rigid_accelerations_depend_on_the_loads_and_positions_do_not(dist):
+    md, var = _variables(dist, "RigidTank")
+    loads = {var[n] for n in ("slosh_Fx", "slosh_Fy", "slosh_Mz", "ext_Fx", "ext_Fy", "ext_Mz")}
+    deps = {u.variable.name: set(u.dependencies) for u in md.outputs}
+    for n in ("ax", "ay", "alpha", "reaction_Fx", "reaction_Fy", "reaction_Mz"):
+        assert deps[n] == loads
+    for n in ("x", "y", "phi", "vx", "vy", "omega"):
+        assert deps[n] == set()
+
+
+def test_units_descriptions_and_start_values(dist):
+    _, slosh = _variables(dist, "SloshTank")
+    _, rigid = _variables(dist, "RigidTank")
+    assert (slosh["slosh_Fx"].unit, slosh["slosh_Mz"].unit, slosh["omega"].unit) == ("N", "N.m", "rad/s")
+    assert (rigid["mass"].unit, rigid["inertia"].unit, rigid["push_omega"].unit) == ("kg", "kg.m2", "rad/s")
+    assert slosh["tank_length"].start == "0.96" and slosh["kernel"].start == "wendland-c2"
+    assert rigid["joint"].start == "prismatic-x"
+    assert all(v.description for v in slosh.values()) and all(v.description for v in rigid.values())
+    assert slosh["particle_count"].type == "Integer" and slosh["particle_count"].variability == "discrete"
+
+
+def test_fmu_carries_the_bundle_it_names(dist):
+    with zipfile.ZipFile(dist / "SloshTank.fmu") as z:
+        names = z.namelist()
+        bundle = z.read(f"resources/{fmu_support.BUNDLE_NAME_FILE}").decode().strip()
+        solver = z.read(f"resources/{bundle}/solver.py")
+    assert bundle == build_fmu.bundle_name()
+    assert solver == (ROOT / "slosh_fmu" / "solver.py").read_bytes()
+    assert "resources/slosh_tank.py" in names and "binaries/linux64/SloshTank.so" in names
+    assert not any("__pycache__" in n or n.endswith((".pyc", ".nbi", ".nbc")) for n in names)
+
+
+def test_bundle_name_follows_every_source(tmp_path):
+    pkg = tmp_path / "slosh_fmu"
+    shutil.copytree(ROOT / "slosh_fmu", pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    name = build_fmu.bundle_name(pkg)
+    assert name == build_fmu.bundle_name(ROOT / "slosh_fmu")       # content, not path
+    assert name.startswith(fmu_support.BUNDLE_PREFIX + "0_")
+    with open(pkg / "eos.py", "a") as f:
+        f.write("\n# a change in one kernel module\n")
+    assert build_fmu.bundle_name(pkg) != name
+
+
+def test_postprocess_refuses_a_table_that_does_not_match(dist):
+    with zipfile.ZipFile(dist / "RigidTank.fmu") as z:
+        xml = z.read("modelDescription.xml")
+    with pytest.raises(RuntimeError, match="differ from the table"):
+        build_fmu.postprocess_model_description(xml, fmu_support.SLOSH_TANK_VARIABLES)
+
+
+# --------------------------------------------------------------------------------------
+# the content-keyed numba cache locator
+# --------------------------------------------------------------------------------------
+def _function_in(path: Path):
+    src = "def kernel(a):\n    return a + 1\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(src)
+    ns = {}
+    exec(compile(src, str(path), "exec"), ns)
+    return ns["kernel"]
+
+
+def test_locator_keys_bundled_files_by_content(tmp_path, monkeypatch):
+    monkeypatch.setenv(fmu_support.CACHE_DIR_ENV, str(tmp_path / "cache"))
+    bundle = fmu_support.BUNDLE_PREFIX + "0_1_0_0123456789ab"
+    first = tmp_path / "unzip1" / "resources" / bundle / "kernels.py"
+    second = tmp_path / "unzip2" / "resources" / bundle / "kernels.py"
+    loc1 = fmu_support.ContentCacheLocator.from_function(_function_in(first), str(first))
+    loc2 = fmu_support.ContentCacheLocator.from_function(_function_in(second), str(second))
+    assert loc1.get_cache_path() == loc2.get_cache_path() == str(tmp_path / "cache" / bundle)
+    assert loc1.get_source_stamp() == loc2.get_source_stamp() == hashlib.sha256(
+        first.read_bytes()).hexdigest()
+    assert loc1.get_disambiguator() == "1"
+    assert Path(loc1.get_cache_path()).is_dir()
+
+
+def test_locator_leaves_other_files_to_numba(tmp_path, monkeypatch):
+    monkeypatch.setenv(fmu_support.CACHE_DIR_ENV, str(tmp_path / "cache"))
+    plain = tmp_path / "slosh_fmu" / "kernels.py"
+    assert fmu_support.ContentCacheLocator.from_function(_function_in(plain), str(plain)) is None
+
+
+def test_locator_is_installed_once_and_first():
+    from numba.core import caching
+    fmu_support.install_cache_locator()
+    assert fmu_support.install_cache_locator() is False
+    classes = fmu_support._cache_impl_class()._locator_classes
+    assert getattr(classes[0], "_slosh_fmu_locator", False)    # this one or an FMU's copy
+    assert sum(getattr(c, "_slosh_fmu_locator", False) for c in classes) == 1
+    assert classes is caching.CacheImpl._locator_classes
+
+
+# --------------------------------------------------------------------------------------
+# the SSP system structure of paper case C
+# --------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def ssd(dist):
+    path = dist / "paper-c.ssd"
+    return path, ET.parse(path).getroot()
+
+
+def test_ssd_is_ssp_1_0_with_literal_prefixes(ssd):
+    path, root = ssd
+    assert root.tag == f"{{{NS['ssd']}}}SystemStructureDescription"
+    assert root.get("version") == "1.0" and root.get("name") == "paper-c"
+    text = path.read_text()
+    # libcosim's parser matches the prefixes literally (boost property_tree)
+    assert "<ssd:SystemStructureDescription" in text and "<ssv:ParameterSet" in text
+
+
+def test_ssd_components_and_connectors_match_the_fmus(ssd, dist):
+    path, root = ssd
+    comps = root.findall("ssd:System/ssd:Elements/ssd:Component", NS)
+    assert {c.get("name"): c.get("source") for c in comps} == {
+        "slosh": "SloshTank.fmu", "tank": "RigidTank.fmu"}
+    for comp in comps:
+        md = read_model_description(str(path.parent / comp.get("source")))
+        expected = {v.name: (v.causality, v.type) for v in md.modelVariables
+                    if v.causality in ("input", "output")}
+        found = {}
+        for c in comp.findall("ssd:Connectors/ssd:Connector", NS):
+            (kind_node,) = list(c)
+            found[c.get("name")] = (c.get("kind"), kind_node.tag.split("}")[1])
+        assert found == expected
+
+
+def test_ssd_connects_same_named_outputs_to_inputs(ssd):
+    _, root = ssd
+    links = [(c.get("startElement"), c.get("startConnector"), c.get("endElement"),
+              c.get("endConnector")) for c in root.findall("ssd:System/ssd:Connections/ssd:Connection", NS)]
+    kin = ["x", "y", "phi", "vx", "vy", "omega", "ax", "ay", "alpha"]
+    assert sorted(links) == sorted([("tank", n, "slosh", n) for n in kin] +
+                                   [("slosh", n, "tank", n) for n in ("slosh_Fx", "slosh_Fy", "slosh_Mz")])
+
+
+def test_ssd_binds_the_case_parameters(ssd, dist):
+    _, root = ssd
+    values = {}
+    for comp in root.findall("ssd:System/ssd:Elements/ssd:Component", NS):
+        md = read_model_description(str(dist / comp.get("source")))
+        params = {v.name for v in md.modelVariables if v.causality == "parameter"}
+        pset = comp.find("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet", NS)
+        assert pset.get("version") == "1.0"
+        for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
+            assert p.get("name") in params
+            (value,) = list(p)
+            values[comp.get("name"), p.get("name")] = value.get("value")
+    assert float(values["tank", "mass"]) == 100.0 and float(values["tank", "push_amplitude"]) == 30.0
+    assert float(values["tank", "push_omega"]) == math.pi
+    assert values["tank", "joint"] == "prismatic-x"
+    assert (float(values["slosh", "tank_length"]), float(values["slosh", "fill_depth"])) == (0.96, 0.192)
+    exp = root.find("ssd:DefaultExperiment", NS)
+    step = exp.find("ssd:Annotations/ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm", NS)
+    assert float(step.get("baseStepSize")) == build_fmu.PAPER_C_STEP
+    assert float(exp.get("stopTime")) == build_fmu.PAPER_C_STOP
