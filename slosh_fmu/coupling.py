@@ -60,6 +60,7 @@ class FMUComponent:
         self.path = str(path)
         self.md = read_model_description(self.path)
         self.variables = {v.name: v for v in self.md.modelVariables}
+        self._owns_unzip = unzip_dir is None
         self.unzip_dir = unzip_dir or extract(self.path)
         self.messages: list[str] = []
 
@@ -131,10 +132,14 @@ class FMUComponent:
         self.fmu.freeFMUState(state)
 
     def close(self) -> None:
+        """Terminate, free the instance and remove the folder it was unzipped into."""
+        import shutil
         try:
             self.fmu.terminate()
         finally:
             self.fmu.freeInstance()
+            if self._owns_unzip:
+                shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
 
 @dataclass

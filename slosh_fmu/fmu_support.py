@@ -604,6 +604,7 @@ class SPHSloshModel:
         self._load = self._slosh_load()
 
     def _integrate(self, t: float, H: float, kin, scale: float) -> int:
+        from .solver import step_towards
         to_inertial = self._to_inertial
         s = self.solver
         base = self.setup.config
@@ -617,12 +618,8 @@ class SPHSloshModel:
         jx = jy = jm = 0.0
         steps = 0
         while s.time < t_end - 1e-12:
-            dt = s.stable_dt()
             remaining = t_end - s.time
-            if dt >= remaining * (1.0 - 1e-9):
-                dt = remaining
-            elif dt > 0.5 * remaining:
-                dt = 0.5 * remaining
+            dt = step_towards(s.stable_dt(), remaining)
             t_next = t_end if dt == remaining else s.time + dt
             k = held(kin, t_next - t)
             wall = s.kick_drift(dt, k.phi)

@@ -41,7 +41,9 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import zipfile
 from pathlib import Path
+from types import SimpleNamespace
 from xml.etree import ElementTree as ET
 
 import numpy as np
@@ -57,9 +59,14 @@ INSTANCES = {"slosh": "slosh", "rigid": "tank"}
 FMU_FILES = {"slosh": "SloshTank.fmu", "rigid": "RigidTank.fmu"}
 FORCES = ("instant", "mean")
 NANOSECONDS = 1_000_000_000
+INPUT, PARAMETER = 0, 1  # libcosim's causality codes (libcosimpy CosimVariableCausality)
 
+#: XML namespaces of an SSP 1.0 .ssd with OSP annotations (prefixes as build_fmu.py's).
 SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+          "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+FMI_TYPES = ("Real", "Integer", "Boolean", "String")
 
 
 class LibcosimError(SloshError, RuntimeError):
@@ -69,16 +76,23 @@ class LibcosimError(SloshError, RuntimeError):
 # --------------------------------------------------------------------------------------
 # Small helpers
 # --------------------------------------------------------------------------------------
-def _libcosim():
-    """The libcosimpy modules used here, imported on demand with a clear error."""
+def _libcosim() -> SimpleNamespace:
+    """What this module uses of libcosimpy, imported on demand with a clear error; libcosim
+    logs errors only (the FMUs' own error messages among them)."""
     try:
-        from libcosimpy import CosimEnums, CosimExecution, CosimObserver, CosimSlave, _internal
+        from libcosimpy import _internal
+        from libcosimpy.CosimEnums import CosimVariableType
+        from libcosimpy.CosimExecution import CosimExecution
         from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimObserver import CosimObserver
+        from libcosimpy.CosimSlave import CosimLocalSlave
     except ImportError as exc:
         raise LibcosimError(f"libcosimpy is not importable ({exc}); install it with "
                             "`pip install libcosimpy==0.0.6`") from None
     log_output_level(CosimLogLevel.ERROR)
-    return CosimEnums, CosimExecution, CosimObserver, CosimSlave, _internal
+    return SimpleNamespace(Execution=CosimExecution, Observer=CosimObserver,
+                           LocalSlave=CosimLocalSlave, VariableType=CosimVariableType,
+                           last_error=_internal.get_last_error_message)
 
 
 def nanoseconds(name: str, seconds: float) -> int:
@@ -93,26 +107,28 @@ def nanoseconds(name: str, seconds: float) -> int:
 
 
 def _fail(what: str) -> LibcosimError:
-    _, _, _, _, internal = _libcosim()
-    return LibcosimError(f"libcosim: {what} failed: {internal.get_last_error_message() or 'no reason given'}")
+    return LibcosimError(f"libcosim: {what} failed: {_libcosim().last_error() or 'no reason given'}")
 
 
 def _variables(execution, index: int) -> dict:
-    """name -> (value reference, CosimVariableType) of one slave."""
-    return {v.name.decode(): (int(v.reference), int(v.type)) for v in execution.slave_variables(index)}
+    """name -> (value reference, CosimVariableType value, CosimVariableCausality value) of
+    one slave's variables."""
+    return {v.name.decode(): (int(v.reference), int(v.type), int(v.causality))
+            for v in execution.slave_variables(index)}
 
 
 def _set_initial(execution, index: int, instance: str, variables: dict, params: dict) -> None:
-    enums = _libcosim()[0]
-    T = enums.CosimVariableType
+    """Set ``params`` (by name) as initial values of slave ``index``."""
+    T = _libcosim().VariableType
     setters = {T.REAL.value: (execution.real_initial_value, float),
                T.INTEGER.value: (execution.integer_initial_value, int),
                T.BOOLEAN.value: (execution.boolean_initial_value, bool),
                T.STRING.value: (execution.string_initial_value, str)}
+    settable = sorted(n for n, (_, _, c) in variables.items() if c in (INPUT, PARAMETER))
     for name, value in params.items():
-        if name not in variables:
-            raise ParameterError(f"{instance} has no variable {name!r}; it has {sorted(variables)}")
-        ref, vtype = variables[name]
+        if name not in settable:
+            raise ParameterError(f"{instance} has no variable {name!r} to set; it has {settable}")
+        ref, vtype, _ = variables[name]
         setter, cast = setters[vtype]
         if not setter(index, ref, cast(value)):
             raise _fail(f"setting the initial value {instance}.{name} = {value!r}")
@@ -120,8 +136,7 @@ def _set_initial(execution, index: int, instance: str, variables: dict, params: 
 
 def _simulate(execution, indices: dict, n_steps: int, step_ns: int) -> np.ndarray:
     """Step ``n_steps`` times, recording :data:`RECORD` after each step."""
-    _, _, CosimObserver, _, _ = _libcosim()
-    observer = CosimObserver.CosimObserver.create_last_value()
+    observer = _libcosim().Observer.create_last_value()
     if not execution.add_observer(observer):
         raise _fail("adding the last-value observer")
     refs = {role: _variables(execution, i) for role, i in indices.items()}
@@ -181,11 +196,11 @@ def run_by_hand(fmu_dir, slosh_params: dict, rigid_params: dict, step: float, du
     if isolated:
         return _run_isolated("run_by_hand", fmu_dir=str(fmu_dir), slosh_params=slosh_params,
                              rigid_params=rigid_params, step=step, duration=duration, force=force)
-    _, CosimExecution, _, CosimSlave, _ = _libcosim()
-    execution = CosimExecution.CosimExecution.from_step_size(step_ns)
+    lc = _libcosim()
+    execution = lc.Execution.from_step_size(step_ns)
     slaves, indices = {}, {}
     for role, path in paths.items():
-        slaves[role] = CosimSlave.CosimLocalSlave(str(path.resolve()), INSTANCES[role])
+        slaves[role] = lc.LocalSlave(str(path.resolve()), INSTANCES[role])
         indices[role] = execution.add_local_slave(slaves[role])
         if indices[role] < 0:
             raise _fail(f"adding {path.name} as slave {INSTANCES[role]!r}")
@@ -213,9 +228,8 @@ def run_ssp(ssd_path, step: float, duration: float, *, isolated: bool = False) -
     check_parameters(params.get(INSTANCES["slosh"], {}), params.get(INSTANCES["rigid"], {}))
     if isolated:
         return _run_isolated("run_ssp", ssd_path=str(path), step=step, duration=duration)
-    _, CosimExecution, _, _, _ = _libcosim()
     try:
-        execution = CosimExecution.CosimExecution.from_ssp_file(str(path.resolve()), step_ns)
+        execution = _libcosim().Execution.from_ssp_file(str(path.resolve()), step_ns)
     except AssertionError:
         raise _fail(f"loading {path}") from None
     indices = {}
@@ -259,9 +273,7 @@ def ssd_with_parameters(ssd_path, out_path, parameters: dict) -> Path:
     if src.resolve().parent != dst.resolve().parent:
         raise ParameterError(f"out_path = {str(out_path)!r} must be in the folder of {src}, whose "
                              "component sources are relative to it")
-    for prefix in ("ssd", "ssc", "ssv", "osp"):
-        uri = {"ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-               "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}.get(prefix, SSD_NS.get(prefix))
+    for prefix, uri in SSD_NS.items():
         ET.register_namespace(prefix, uri)
     tree = ET.parse(src)
     sets = dict(_parameter_sets(tree.getroot()))
@@ -281,20 +293,26 @@ def ssd_with_parameters(ssd_path, out_path, parameters: dict) -> Path:
                 p = ET.SubElement(sets[comp], f"{{{SSD_NS['ssv']}}}Parameter", {"name": name})
                 ET.SubElement(p, f"{{{SSD_NS['ssv']}}}{types[comp][name]}")
             typed = p[0]
-            kind = typed.tag.split("}")[1]
-            text = str(value).lower() if kind == "Boolean" else (repr(float(value)) if kind == "Real" else str(value))
-            typed.set("value", text)
+            typed.set("value", _ssv_text(typed.tag.split("}")[1], value))
     ET.indent(tree)
     tree.write(dst, encoding="UTF-8", xml_declaration=True)
     return dst
 
 
+def _ssv_text(kind: str, value) -> str:
+    """An ssv value attribute: Real by repr (round-trips exactly), Boolean lower case."""
+    if kind == "Real":
+        return repr(float(value))
+    if kind == "Boolean":
+        return str(bool(value)).lower()
+    return str(int(value)) if kind == "Integer" else str(value)
+
+
 def _fmu_parameter_types(fmu: Path) -> dict:
     """name -> FMI type (Real, Integer, Boolean, String) of an FMU's parameters."""
-    import zipfile
     with zipfile.ZipFile(fmu) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    return {v.get("name"): next(c.tag for c in v if c.tag in ("Real", "Integer", "Boolean", "String"))
+    return {v.get("name"): next(c.tag for c in v if c.tag in FMI_TYPES)
             for v in root.iter("ScalarVariable") if v.get("causality") == "parameter"}
 
 
@@ -320,9 +338,11 @@ def libpython() -> Path | None:
 
 
 def _run_isolated(func: str, **kwargs) -> np.ndarray:
+    """Run ``func`` of this module with ``kwargs`` in a child Python with libpython preloaded;
+    the result comes back through a .npy file."""
     env = dict(os.environ)
     lib = libpython()
-    if lib is not None and lib.is_file():
+    if lib is not None:
         env["LD_PRELOAD"] = " ".join(filter(None, [str(lib), env.get("LD_PRELOAD", "")]))
     package_root = str(Path(__file__).resolve().parent.parent)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [package_root, env.get("PYTHONPATH", "")]))
@@ -332,6 +352,7 @@ def _run_isolated(func: str, **kwargs) -> np.ndarray:
         proc = subprocess.run([sys.executable, "-c", _CHILD, args], env=env, capture_output=True,
                               text=True)
         if proc.returncode != 0 or not out.is_file():
-            raise LibcosimError(f"libcosim child process for {func} exited with {proc.returncode}:\n"
-                                f"{proc.stderr[-2000:]}")
+            hint = "" if lib else " (this interpreter has no shared libpython, which pythonfmu FMUs need)"
+            raise LibcosimError(f"libcosim child process for {func} exited with {proc.returncode}"
+                                f"{hint}:\n{proc.stderr[-2000:]}")
         return np.load(out)

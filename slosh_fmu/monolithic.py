@@ -35,7 +35,7 @@ from .loads import HarmonicPush
 from .rigid_body import RigidBody, RigidBodyParams, RigidBodyState, solve_augmented
 from .scene import Scene, sph_config
 from .simulate import Recorder, RunResult, _progress, _rows_to_table, sample_times, snapshot
-from .solver import SPHSolver
+from .solver import SPHSolver, step_towards
 
 BODY_KEYS = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0", "vy0",
              "omega0", "push_amplitude", "push_omega")
@@ -210,12 +210,8 @@ class MonolithicSolver:
         """Step until ``t_target`` exactly (last step shortened); health checks each step."""
         steps = 0
         while self.time < t_target - 1e-12:
-            dt = self.stable_dt()
             remaining = t_target - self.time
-            if dt >= remaining * (1.0 - 1e-9):
-                dt = remaining
-            elif dt > 0.5 * remaining:
-                dt = 0.5 * remaining
+            dt = step_towards(self.stable_dt(), remaining)
             self.step(dt)
             if dt == remaining:
                 self.time = self.liquid.time = t_target

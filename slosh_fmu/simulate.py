@@ -17,7 +17,7 @@ import numpy as np
 from .errors import SimulationDiverged
 from .motion import make_motion
 from .scene import Scene, natural_frequency_1, sph_config
-from .solver import SPHSolver
+from .solver import SPHSolver, step_towards
 from .surface import SurfaceProbes, surface_profile
 
 #: The time-series columns; the names are the slosh FMU's variables (issue 4).
@@ -123,12 +123,8 @@ def advance_to(solver: SPHSolver, t_target: float, kinematics) -> int:
     """
     steps = 0
     while solver.time < t_target - 1e-12:
-        dt = solver.stable_dt()
         remaining = t_target - solver.time
-        if dt >= remaining * (1.0 - 1e-9):
-            dt = remaining
-        elif dt > 0.5 * remaining:
-            dt = 0.5 * remaining  # two even steps instead of one long and a sliver
+        dt = step_towards(solver.stable_dt(), remaining)
         t_next = t_target if dt == remaining else solver.time + dt
         solver.step(dt, kinematics(t_next))
         solver.time = t_next

@@ -58,6 +58,18 @@ class ParticleState:
         return ParticleState(*(a.copy() for a in (self.x, self.y, self.vx, self.vy, self.rho, self.m)))
 
 
+def step_towards(dt_stable: float, remaining: float) -> float:
+    """The step to take with ``remaining`` time to a target: the stable step, the exact
+    remainder when it would (nearly) overshoot, or half the remainder when a stable step
+    would leave only a sliver for the next one. A result equal to ``remaining`` lands on
+    the target."""
+    if dt_stable >= remaining * (1.0 - 1e-9):
+        return remaining
+    if dt_stable > 0.5 * remaining:
+        return 0.5 * remaining
+    return dt_stable
+
+
 def hydrostatic_lattice(cfg: SPHConfig) -> ParticleState:
     """Particles on the regular lattice of :class:`SPHConfig` (cell centres of nx x ny
     cells filling the liquid rectangle exactly), at rest, with the hydrostatic pressure
