@@ -178,14 +178,16 @@ SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
           "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
           "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
 
-#: Paper case C, F0 = 30 N, m = 100 kg (SPEC §7): tank B on a frictionless floor.
-PAPER_C = {
-    "SloshTank": {"tank_length": 0.96, "tank_height": 1.0, "fill_depth": 0.192,
-                  "tank_width": 1.0, "cm_x": 0.48, "cm_y": 0.5, "probe_x": 0.48, "rho": 1000.0,
-                  "gravity": 9.81, "dx": 0.02},
-    "RigidTank": {"mass": 100.0, "gravity": 9.81, "joint": "prismatic-x",
-                  "push_amplitude": 30.0, "push_omega": math.pi},
-}
+def paper_c_parameters() -> dict:
+    """Paper case C, F0 = 30 N, m = 100 kg (SPEC §7, scene ``paper-c-30N-100kg``): the two
+    FMUs' parameters, from the scene through the same mapping the fmpy masters use, so
+    the SSP system and the masters run the same physics."""
+    from slosh_fmu.coupling import fmu_parameters
+    from slosh_fmu.scene import load_scene
+    slosh, rigid = fmu_parameters(load_scene("paper-c-30N-100kg"))
+    return {"SloshTank": slosh, "RigidTank": rigid}
+
+
 PAPER_C_COMPONENTS = {"SloshTank": "slosh", "RigidTank": "tank"}
 PAPER_C_STEP = 0.005      # s, communication step of the fixed-step master
 PAPER_C_STOP = 10.0       # s
@@ -219,6 +221,7 @@ def write_ssd(path: Path, fmu_dir: Path) -> Path:
     system = ET.SubElement(root, _q("ssd", "System"),
                            {"name": "paper-c", "description": "slosh FMU coupled to the rigid tank"})
     elements = ET.SubElement(system, _q("ssd", "Elements"))
+    case = paper_c_parameters()
     for fmu, comp in PAPER_C_COMPONENTS.items():
         source = Path(fmu_dir, f"{fmu}.fmu").resolve()
         rel = Path(shutil.os.path.relpath(source, path.parent.resolve())).as_posix()
@@ -226,7 +229,7 @@ def write_ssd(path: Path, fmu_dir: Path) -> Path:
                              {"name": comp, "source": rel, "type": "application/x-fmu-sharedlibrary",
                               "implementation": "CoSimulation"})
         _connectors(node, _specs(fmu))
-        _parameters(node, _specs(fmu), PAPER_C[fmu])
+        _parameters(node, _specs(fmu), case[fmu])
     links = ET.SubElement(system, _q("ssd", "Connections"))
     pairs = [("SloshTank", "RigidTank"), ("RigidTank", "SloshTank")]
     for a, b in pairs:

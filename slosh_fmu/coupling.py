@@ -290,6 +290,9 @@ class Master:
     # -- the run -----------------------------------------------------------------------------
     def run(self, t_end: float, t0: float = 0.0, progress: bool = False) -> CosimResult:
         n_steps = int(round((t_end - t0) / self.H))
+        # the tank's accelerations at t0 see the liquid's load at t0 (as an SSP/libcosim
+        # master's initialisation passes outputs to inputs)
+        self.rigid.set(LOADS, self.slosh.get(self.iface.names))
         rows = [self._row(t0, 1, 0.0)]
         k_out, f_out = self._exchange_start()
         self.iface.push(f_out)
@@ -399,14 +402,15 @@ def ensure_fmus(fmu_dir="dist"):
     d = Path(fmu_dir)
     paths = (d / "SloshTank.fmu", d / "RigidTank.fmu")
     if not all(p.exists() for p in paths):
-        import importlib.util
+        import subprocess
+        import sys
         script = Path(__file__).resolve().parent.parent / "build_fmu.py"
         if not script.exists():
             raise CouplingError(f"no FMUs in {d} and no build_fmu.py beside the package to build them")
-        spec = importlib.util.spec_from_file_location("build_fmu", script)
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-        mod.main(["--out", str(d), "--no-ssd"])
+        done = subprocess.run([sys.executable, str(script), "--out", str(d), "--no-ssd"],
+                              capture_output=True, text=True)
+        if done.returncode != 0 or not all(p.exists() for p in paths):
+            raise CouplingError(f"building the FMUs into {d} failed: {done.stderr[-2000:]}")
     return paths
 
 

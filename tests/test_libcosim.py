@@ -162,7 +162,7 @@ def test_misuse_is_refused_before_libcosim_starts(fmu_dir, params):
     slosh, rigid = params
     with pytest.raises(ParameterError, match="dx"):
         lr.run_by_hand(fmu_dir, {**slosh, "dx": -1.0}, rigid, H, 0.02)
-    with pytest.raises(ParameterError, match="no variable 'dxx'"):
+    with pytest.raises(ParameterError, match="no variable 'dxx' to set"):
         lr.run_by_hand(fmu_dir, {**slosh, "dxx": 0.02}, rigid, H, 0.02)
     with pytest.raises(ParameterError, match="nanoseconds"):
         lr.run_by_hand(fmu_dir, slosh, rigid, 1e-10 / 3, 0.02)
