@@ -23,7 +23,7 @@ scatter loops, inline in ``evaluate``, are copied here), the neighbour statistic
 the driver's per-step checks, and the wall time of the whole of paper case A at its
 paper settings.
 
-    python benchmarks/speed_core.py            # everything (about 5 min on 2 cores)
+    python benchmarks/speed_core.py            # everything (about 8 min on 2 cores)
     python benchmarks/speed_core.py --quick    # dx = 10 mm only, fewer repeats, no case A
 
 Writes ``benchmarks/results/speed_core.md``. Timings on a shared 2-core machine are noisy:

@@ -102,6 +102,13 @@ def run(name: str, dx: float, duration: float | None = None, label: str | None =
     return scene, r, ref, info
 
 
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel the runs use, so that no run's
+    wall time includes compilation."""
+    simulate(load_scene("paper-a").replace(sph={"dx": 0.1, "dt": 8e-4}), duration=0.01)
+    simulate(load_scene("paper-b").replace(sph={"dx": 0.048, "preset": "clean"}), duration=0.01)
+
+
 def case_a_metrics(scene, r, ref, info) -> dict:
     T = r.table
     t = T["time"]
@@ -408,6 +415,11 @@ def main(argv=None) -> int:
             + [("A", dx) for dx in a_dx[2:]])
     if args.only:
         plan = [item for item in plan if item[0][0] == args.only]
+    todo = [(c, dx) for c, dx in plan
+            if ("paper-a" if c == "A" else "paper-b/" + c[2:], dx) not in old]
+    if todo:
+        print("compiling / loading the kernels ...", flush=True)
+        warm_up()
     for case, dx in plan:
         key = ("paper-a" if case == "A" else "paper-b/" + case[2:], dx)
         if key in old:
