@@ -580,27 +580,11 @@ class SPHSloshModel:
         relative velocity follows the true velocity increments of the inputs. Nothing
         changes when the inputs continue the extrapolation exactly.
 
-        Uses the solver's private ``_eval_v`` and ``_frame`` (issue 4 report: a public
-        ``SPHSolver.set_kinematics`` would replace this).
+        (:meth:`SPHSolver.set_kinematics`.)
         """
-        from .frame import to_body
-
-        s = self.solver
-        old = s.kin
-        if tuple(kin) == tuple(old):
+        if tuple(kin) == tuple(self.solver.kin):
             return
-        dvx, dvy, dom = kin.vx - old.vx, kin.vy - old.vy, kin.omega - old.omega
-        st, c = s.state, s.cfg
-        evx, evy = s._eval_v
-        if dvx != 0.0 or dvy != 0.0 or dom != 0.0:
-            bx, by = to_body(kin.phi, dvx, dvy)
-            jx = bx - dom * (st.y - c.cm_y)
-            jy = by + dom * (st.x - c.cm_x)
-            st.vx = st.vx - jx
-            st.vy = st.vy - jy
-            evx, evy = evx - jx, evy - jy
-        s._eval_v = (evx, evy)
-        s._frame(kin, evx, evy)
+        self.solver.set_kinematics(kin)
         self._load = self._slosh_load()
 
     def _integrate(self, t: float, H: float, kin, scale: float) -> int:

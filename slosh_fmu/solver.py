@@ -229,13 +229,37 @@ class SPHSolver:
         solved from the slosh load at t (monolithic coupling)."""
         self._frame(kin, *self._eval_v)
 
+    def _frame_jump(self, dvx: float, dvy: float, domega: float):
+        """dv_C + domega k x r' per particle (body components)."""
+        s, c = self.state, self.cfg
+        return dvx - domega * (s.y - c.cm_y), dvy + domega * (s.x - c.cm_x)
+
     def shift_frame_velocity(self, dvx: float, dvy: float, domega: float) -> None:
         """The tank's velocity jumped by (dvx, dvy) (body components) and its rate by
         domega: keep every particle's absolute velocity by shifting the relative ones,
         v_r -= dv_C + domega k x r'."""
-        s, c = self.state, self.cfg
-        s.vx -= dvx - domega * (s.y - c.cm_y)
-        s.vy -= dvy + domega * (s.x - c.cm_x)
+        jx, jy = self._frame_jump(dvx, dvy, domega)
+        self.state.vx = self.state.vx - jx
+        self.state.vy = self.state.vy - jy
+
+    def set_kinematics(self, kin: Kinematics) -> None:
+        """New tank kinematics at the current time (a co-simulation input, SPEC §3): every
+        particle keeps its absolute velocity across the tank's velocity jump, and the
+        relative accelerations are re-evaluated in the new frame (same interaction
+        forces). Nothing changes when ``kin`` equals the current kinematics."""
+        old = self.kin
+        if tuple(kin) == tuple(old):
+            return
+        dvx, dvy = to_body(kin.phi, kin.vx - old.vx, kin.vy - old.vy)
+        dom = kin.omega - old.omega
+        evx, evy = self._eval_v
+        if dvx != 0.0 or dvy != 0.0 or dom != 0.0:
+            jx, jy = self._frame_jump(dvx, dvy, dom)
+            self.state.vx = self.state.vx - jx
+            self.state.vy = self.state.vy - jy
+            evx, evy = evx - jx, evy - jy
+        self._eval_v = (evx, evy)
+        self._frame(kin, evx, evy)
 
     def step(self, dt: float, kin_next: Kinematics) -> None:
         """One whole step under prescribed tank kinematics at t + dt."""
