@@ -24,7 +24,6 @@ README.
 from __future__ import annotations
 
 import math
-import time as _time
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +33,7 @@ from .frame import Kinematics, to_body, to_inertial
 from .loads import HarmonicPush
 from .rigid_body import RigidBody, RigidBodyParams, RigidBodyState, solve_augmented
 from .scene import Scene, sph_config
-from .simulate import Recorder, RunResult, _progress, _rows_to_table, sample_times, snapshot
+from .simulate import Recorder, RunResult, run_sampled
 from .solver import SPHSolver, step_towards
 
 BODY_KEYS = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0", "vy0",
@@ -253,28 +252,10 @@ def simulate_coupled(scene: Scene, *, duration: float | None = None, progress: b
     duration = scene.duration if duration is None else duration
     mono = solver or MonolithicSolver.from_scene(scene)
     rec = Recorder(mono.liquid, scene.probe_x, scene.tank.width)
-    snaps = sorted(scene.output.snapshot_times if snapshot_times is None else snapshot_times)
-    rows, snapshots = [_coupled_row(mono, rec, scene.tank.width)], []
-    t0 = _time.perf_counter()
-    success, message = True, "completed"
-    bar = _progress(progress, duration, scene.name)
-    try:
-        for t_next in sample_times(duration, scene.output.sample_interval)[1:]:
-            mono.advance_to(t_next)
-            rows.append(_coupled_row(mono, rec, scene.tank.width))
-            while snaps and snaps[0] <= mono.time + 1e-9:
-                snaps.pop(0)
-                snapshots.append(snapshot(mono.liquid))
-            if bar is not None:
-                bar.update(t_next - bar.n)
-    except SimulationDiverged as exc:
-        success, message = False, str(exc)
-    finally:
-        if bar is not None:
-            bar.close()
-    return RunResult(_rows_to_table(rows), snapshots, success, message, _time.perf_counter() - t0,
-                     mono.liquid.step_count, mono.liquid.liquid_mass(), mono.liquid.state.n,
-                     extra={"config": mono.liquid.cfg, "solver": mono})
+    return run_sampled(scene, duration, mono.advance_to,
+                       lambda: _coupled_row(mono, rec, scene.tank.width), mono.liquid,
+                       progress=progress, snapshot_times=snapshot_times,
+                       extra={"config": mono.liquid.cfg, "solver": mono})
 
 
 def _coupled_row(mono: MonolithicSolver, rec: Recorder, width: float) -> dict:

@@ -145,16 +145,26 @@ def simulate(scene: Scene, *, duration: float | None = None, progress: bool = Fa
     cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
     solver = SPHSolver(cfg, kinematics=motion.kinematics(0.0))
     rec = Recorder(solver, scene.probe_x, scene.tank.width)
-    times = sample_times(duration, scene.output.sample_interval)
+    return run_sampled(scene, duration, lambda t: advance_to(solver, t, motion.kinematics),
+                       lambda: rec.row(solver), solver, progress=progress,
+                       snapshot_times=snapshot_times, extra={"config": cfg, "motion": motion})
+
+
+def run_sampled(scene: Scene, duration: float, advance, row, solver: SPHSolver, *,
+                progress: bool = False, snapshot_times=None, extra=None) -> RunResult:
+    """The sampling loop shared by the prescribed and the coupled runs: ``advance(t)``
+    to each sample time of the scene, ``row()`` recorded there, snapshots of ``solver``
+    at the snapshot times; a :class:`SimulationDiverged` ends the run with
+    ``success = False`` and the rows so far."""
     snaps = sorted(scene.output.snapshot_times if snapshot_times is None else snapshot_times)
-    rows, snapshots = [rec.row(solver)], []
+    rows, snapshots = [row()], []
     t0 = _time.perf_counter()
     success, message = True, "completed"
     bar = _progress(progress, duration, scene.name)
     try:
-        for t_next in times[1:]:
-            advance_to(solver, t_next, motion.kinematics)
-            rows.append(rec.row(solver))
+        for t_next in sample_times(duration, scene.output.sample_interval)[1:]:
+            advance(t_next)
+            rows.append(row())
             while snaps and snaps[0] <= solver.time + 1e-9:
                 snaps.pop(0)
                 snapshots.append(snapshot(solver))
@@ -165,10 +175,8 @@ def simulate(scene: Scene, *, duration: float | None = None, progress: bool = Fa
     finally:
         if bar is not None:
             bar.close()
-    table = _rows_to_table(rows)
-    return RunResult(table, snapshots, success, message, _time.perf_counter() - t0,
-                     solver.step_count, solver.liquid_mass(), solver.state.n,
-                     extra={"config": cfg, "motion": motion})
+    return RunResult(_rows_to_table(rows), snapshots, success, message, _time.perf_counter() - t0,
+                     solver.step_count, solver.liquid_mass(), solver.state.n, extra=extra or {})
 
 
 def _rows_to_table(rows: list[dict]) -> np.ndarray:
