@@ -89,3 +89,33 @@ def test_prismatic_constraint_holds(runs):
     for scene, r, _ in runs.values():
         assert np.max(np.abs(r.table["y"])) < 1e-12
         assert np.max(np.abs(r.table["phi"])) < 1e-12
+
+
+def test_pendulum_period_lies_within_the_liquid_inertia_bounds():
+    # A tank hanging 1 m below a pivot, swinging 0.034 rad at 2.98 rad/s, well below the
+    # liquid's omega_1 = 7.98 rad/s: the surface follows the apparent gravity and the
+    # liquid translates with the tank; only its own pitch inertia about its centroid is
+    # uncertain (irrotational liquid: between 0 and the rigid value). The SPH period must
+    # lie between the two frozen-liquid periods (0.47 % apart), to 0.1 % margin.
+    import math
+    scene = load_scene("pendulum").replace(sph={"dx": 0.02})
+    r = simulate_coupled(scene, duration=4.5)
+    assert r.success, r.message
+    t, phi = r.table["time"], r.table["phi"]
+    up = [t[i] - phi[i] * (t[i + 1] - t[i]) / (phi[i + 1] - phi[i])
+          for i in range(len(t) - 1) if phi[i] < 0.0 <= phi[i + 1]]
+    assert len(up) >= 2, up
+    period = up[1] - up[0]
+    b, g, ml = scene.body, scene.liquid.gravity, r.liquid_mass
+    R = b["pivot_y"]                      # pivot to the tank's centre of mass
+    Rl = R + scene.tank.cm_y - 0.5 * scene.liquid.fill_depth  # pivot to the liquid's
+    j_rigid = ml * (scene.tank.length**2 + scene.liquid.fill_depth**2) / 12
+    inertia = b["inertia"] + b["mass"] * R**2 + ml * Rl**2
+    moment = (b["mass"] * R + ml * Rl) * g
+    lo = 2 * math.pi * math.sqrt(inertia / moment)
+    hi = 2 * math.pi * math.sqrt((inertia + j_rigid) / moment)
+    print(f"pendulum period {period:.4f} s, frozen bounds {lo:.4f}-{hi:.4f} s")
+    assert lo * 0.999 < period < hi * 1.001
+    # the joint holds: the tank's centre of mass stays 1 m from the pivot
+    x, y = r.table["x"], r.table["y"]
+    assert np.max(np.abs(np.hypot(x - b["pivot_x"], y - b["pivot_y"]) - R)) < 1e-10
