@@ -180,10 +180,6 @@ class _Interface:
         return self.history[-1]
 
 
-def _kin_start(k: np.ndarray) -> np.ndarray:
-    return k.copy()
-
-
 def _kin_with_mean_accel(k0: np.ndarray, k1: np.ndarray, h: float) -> np.ndarray:
     """Kinematics at t_n with the tank's mean acceleration over the step held."""
     k = k0.copy()
@@ -208,6 +204,7 @@ class Master:
         self.iface = _Interface(force)
         self.iqn_v: list[np.ndarray] = []
         self.iqn_w: list[np.ndarray] = []
+        self._k_prev = None  # the tank's kinematics one step back (linear extrapolation)
 
     # -- one communication step of each kind --------------------------------------------
     def _exchange_start(self):
@@ -226,11 +223,11 @@ class Master:
             return False, None, None
         return True, self.slosh.get(self.iface.names), k1
 
-    def _explicit(self, t, h, k0, f0):
+    def _explicit(self, t, h, k0):
         force = self.iface.predict(self.extrapolation)
         if self.master == "jacobi":
             kin = k0.copy()
-            if self.extrapolation == "linear" and hasattr(self, "_k_prev"):
+            if self.extrapolation == "linear" and self._k_prev is not None:
                 kin[6:9] = k0[6:9] + 0.5 * (k0[6:9] - self._k_prev[6:9])
             self.slosh.set(KINEMATICS, kin)
             self.rigid.set(LOADS, force)
@@ -339,7 +336,7 @@ class Master:
                     if j > 0:
                         kin = self.rigid.get(KINEMATICS)
                     if self.master in ("jacobi", "gauss-seidel"):
-                        ok, its, r = self._explicit(ts, hs, kin, None)
+                        ok, its, r = self._explicit(ts, hs, kin)
                     else:
                         ok, its, r = self._implicit(ts, hs, kin)
                     total_its, res = total_its + its, max(res, r)

@@ -24,6 +24,7 @@ README.
 from __future__ import annotations
 
 import math
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,12 +33,10 @@ from .errors import ParameterError, SimulationDiverged, check_finite
 from .frame import Kinematics, to_body, to_inertial
 from .loads import HarmonicPush
 from .rigid_body import RigidBody, RigidBodyParams, RigidBodyState, solve_augmented
-from .scene import Scene, sph_config
+from .scene import Scene, build_section, sph_config
 from .simulate import Recorder, RunResult, run_sampled
 from .solver import SPHSolver, step_towards
 
-BODY_KEYS = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0", "vy0",
-             "omega0", "push_amplitude", "push_omega")
 
 
 @dataclass(frozen=True)
@@ -64,16 +63,14 @@ class BodySpec:
     @classmethod
     def from_scene(cls, scene: Scene) -> "BodySpec":
         d = dict(scene.body or {})
-        unknown = sorted(set(d) - set(BODY_KEYS))
-        if unknown:
-            raise ParameterError(f"[body] has unknown key(s) {unknown}; allowed keys are {sorted(BODY_KEYS)}")
         if "mass" not in d:
             raise ParameterError("[body] lacks 'mass' (kg/m)")
         d.setdefault("inertia", d["mass"] * (scene.tank.length**2 + scene.tank.height**2) / 12.0)
-        for k, v in d.items():
+        spec = build_section(cls, d, "body")  # refuses unknown keys, listing the allowed ones
+        for k, v in dataclasses.asdict(spec).items():
             if k != "joint":
                 check_finite(f"body.{k}", v)
-        return cls(**d)
+        return spec
 
     def rigid_body(self, gravity: float) -> RigidBody:
         pivot = (self.pivot_x, self.pivot_y) if self.joint == "revolute" else None

@@ -31,10 +31,9 @@ def report_prescribed(scene, result, out: Path) -> list[Path]:
     files.append(plots.plot_histories(result.table, out / "force.png", columns=("slosh_Fx", "slosh_Fy"),
                                       reference=refs, ylabels=labels, title=scene.name))
     if result.snapshots:
-        reference = None
-        if ref is not None:
-            def reference(time):
-                return surface_line(scene, motion, time, result.liquid_mass)
+        def linear_surface(time):
+            return surface_line(scene, motion, time, result.liquid_mass)
+        reference = linear_surface if ref is not None else None
         files.append(plots.plot_snapshots(result.snapshots, scene.tank.length, scene.tank.height,
                                           out / "snapshots.png", reference=reference,
                                           fill_depth=scene.liquid.fill_depth, title=scene.name))

@@ -128,7 +128,7 @@ class SPHSettings:
         preset = d.get("preset", "paper")
         check_choice("sph.preset", preset, tuple(PRESETS))
         merged = {**PRESETS[preset], **d}
-        return _build(cls, merged, "sph")
+        return build_section(cls, merged, "sph")
 
 
 @dataclass(frozen=True)
@@ -195,7 +195,7 @@ class Scene:
                     preset = PRESETS[value["preset"]] if "preset" in value else {}
                     changes[key] = SPHSettings.from_dict({**base, **preset, **value})
                 else:
-                    changes[key] = _build(type(current), {**base, **value}, key)
+                    changes[key] = build_section(type(current), {**base, **value}, key)
             elif isinstance(value, dict) and isinstance(current, dict):
                 changes[key] = {**current, **value}
             else:
@@ -203,7 +203,9 @@ class Scene:
         return dataclasses.replace(self, **changes)
 
 
-def _build(cls, d: dict, section: str):
+def build_section(cls, d: dict, section: str):
+    """The dataclass ``cls`` from a scene table ``d``; unknown keys and missing ones are
+    refused naming the ``[section]`` and the allowed keys."""
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(d) - names)
     if unknown:
@@ -232,10 +234,10 @@ def scene_from_dict(d: dict) -> Scene:
     if head:
         raise ParameterError(f"[scene] has unknown key(s) {sorted(head)}; allowed keys are ['description', 'duration', 'name']")
     return Scene(name=name, duration=float(duration), description=description,
-                 tank=_build(Tank, d["tank"], "tank"), liquid=_build(Liquid, d["liquid"], "liquid"),
+                 tank=build_section(Tank, d["tank"], "tank"), liquid=build_section(Liquid, d["liquid"], "liquid"),
                  sph=SPHSettings.from_dict(d["sph"]), motion=dict(d.get("motion", {"kind": "rest"})),
                  body=dict(d["body"]) if "body" in d else None,
-                 output=_build(Output, d.get("output", {}), "output"))
+                 output=build_section(Output, d.get("output", {}), "output"))
 
 
 def available_scenes() -> list[str]:

@@ -4,7 +4,6 @@ Paper case C (30 N, 1000 kg) at dx = 32 mm over 0.6 s: weak enough coupling for 
 explicit schemes to be in their asymptotic range, so their order shows.
 """
 
-import numpy as np
 import pytest
 
 from slosh_fmu.coupling import compare, cosimulate, ensure_fmus

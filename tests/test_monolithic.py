@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from slosh_fmu.monolithic import MonolithicSolver, simulate_coupled
+from slosh_fmu.monolithic import simulate_coupled
 from slosh_fmu.references import coupled_references
 from slosh_fmu.scene import load_scene
 
@@ -61,7 +61,6 @@ def test_small_amplitude_matches_the_linear_mechanical_model(runs):
 def _metrics(run):
     scene, r, refs = run
     v, vr = r.table["vx"], refs["vx_rigid"]
-    osc = lambda s: np.max(s - np.convolve(s, np.ones(200) / 200, "same")[:])
     return {"abs_diff": np.max(np.abs(v - vr)),
             "rel_diff": np.max(np.abs(v - vr)) / np.max(np.abs(vr)),
             "rel_diff_linear": np.max(np.abs(refs["vx_linear"] - vr)) / np.max(np.abs(vr)),
