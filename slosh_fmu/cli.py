@@ -1,4 +1,5 @@
-"""Command line: ``python -m slosh_fmu run SCENE --out DIR`` (and ``list``).
+"""Command line: ``python -m slosh_fmu run SCENE --out DIR`` (and ``list``, ``cosim``,
+``compare``, ``tradeoff``).
 
 ``run`` simulates a scene (a shipped scene's name or a path to a TOML file) and writes
 ``timeseries.csv`` and PNG plots into ``--out``: wall elevations and the slosh force
@@ -42,6 +43,18 @@ def _parser() -> argparse.ArgumentParser:
     k.add_argument("--duration", type=float, default=None)
     k.add_argument("--dx", type=float, default=None)
     k.add_argument("--fmu-dir", default="dist")
+    t = sub.add_parser("tradeoff", help="speed-accuracy trade study: one knob family at a time, on Dask")
+    t.add_argument("scene")
+    t.add_argument("--out", default="out/tradeoff", help="output folder: tradeoff.csv, pareto.png, tradeoff.md")
+    t.add_argument("--quick", action="store_true", help="a handful of tiny points (seconds; for tests)")
+    t.add_argument("--scheduler", default=None,
+                   help="'sync' (in-process) or a dask scheduler address tcp://host:port (default: a local cluster)")
+    t.add_argument("--workers", type=int, default=None, help="local cluster workers (default: all cores)")
+    t.add_argument("--duration", type=float, default=None, help="simulated time of every point (s)")
+    t.add_argument("--dx", type=float, default=None, help="the base point's particle spacing (m)")
+    t.add_argument("--no-coupling-points", action="store_true", help="coupled scenes: no H/master points (no FMUs)")
+    t.add_argument("--resume", action="store_true", help="skip the points already in the output CSV")
+    t.add_argument("--no-progress", action="store_true")
     sub.add_parser("list", help="list the shipped scenes")
     return p
 
@@ -60,6 +73,8 @@ def main(argv=None) -> int:
             return _cosim(args)
         if args.command == "compare":
             return _compare(args)
+        if args.command == "tradeoff":
+            return _tradeoff(args)
     except SloshError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -151,4 +166,18 @@ def _compare(args) -> int:
         print(f"| {r['master']} | {r['step']:g} | {r['x']:.3e} | {r['vx']:.3e} | {r['slosh_Fx']:.3e} | "
               f"{r['wall_time']:.1f} | {r['iterations']:.2f} |")
     plots.plot_compare(rows, out / "compare.png", title=scene.name)
+    return 0
+
+
+def _tradeoff(args) -> int:
+    from .tradeoff import make_study, run_study
+    study = make_study(args.scene, quick=args.quick, base_dx=args.dx, duration=args.duration,
+                       coupling_points=not args.no_coupling_points)
+    res = run_study(study, args.out, scheduler=args.scheduler, n_workers=args.workers,
+                    progress=not args.no_progress, resume=args.resume)
+    print(res["table"])
+    failed = [r for r in res["rows"] if r.get("status") != "ok"]
+    for r in failed:
+        print(f"  point {r['point_id']} ({r.get('label')}) failed: {r.get('error')}")
+    print(f"wrote {res['csv']}, {res['png']}, {Path(args.out) / 'tradeoff.md'}")
     return 0
