@@ -30,6 +30,9 @@ from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
 BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
+#: Most internal substeps one doStep may take: a tiny max_step or a huge H is refused
+#: instead of computing for hours (issue 7: never hang the host).
+MAX_SUBSTEPS = 1_000_000
 
 
 def load_support(resources):
@@ -182,6 +185,12 @@ class RigidTank(Fmi2Slave):
         if not (math.isfinite(H) and H > 0.0 and math.isfinite(t)):
             return self._discard(f"doStep(t = {t!r}, H = {H!r}): t must be finite and H a "
                                  "finite number > 0; step refused")
+        n_sub = H / self._model.setup.max_step
+        if n_sub > MAX_SUBSTEPS:
+            return self._discard(f"doStep(t = {t!r}, H = {H!r}): H / max_step = {n_sub:.3g} "
+                                 f"substeps, more than the {MAX_SUBSTEPS:.0e} allowed per call; "
+                                 "use a smaller communication step or a larger max_step. "
+                                 "Step refused")
         bad = sup.non_finite(self._values, self._inputs)
         if bad:
             return self._discard(f"doStep at t = {t!r}: non-finite input(s) {bad}; step "

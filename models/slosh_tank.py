@@ -13,7 +13,8 @@ kernels out of this file: pythonfmu executes it twice, and a ``cache=True`` kern
 here crashed the host at instantiation.
 
 Status codes: a step that fails (blow-up after the retries, non-finite inputs, a step
-before initialisation) returns Discard and logs why; the instance then stays at the step's
+before initialisation, a time beyond ``MAX_TIME`` or a step needing more than
+``MAX_SPH_STEPS`` SPH steps) returns Discard and logs why; the instance then stays at the step's
 start and keeps working. Bad parameters raise at exitInitializationMode (pythonfmu turns
 any exception into fmi2Fatal); the message names the parameter, its value and what is
 allowed. No other exception leaves this class.
@@ -32,6 +33,12 @@ from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
 BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
+#: Largest |t| (s) of a step: beyond it a time step of the SPH (~1e-4 s) falls below the
+#: spacing of doubles near t, and the step loop would never reach t + H.
+MAX_TIME = 1e9
+#: Most SPH steps one doStep may need (estimated from the still liquid's step): a
+#: communication step far too long is refused instead of computing for hours.
+MAX_SPH_STEPS = 1_000_000
 
 
 def load_support(resources):
@@ -202,6 +209,15 @@ class SloshTank(Fmi2Slave):
         if not (math.isfinite(H) and H > 0.0 and math.isfinite(t)):
             return self._discard(f"doStep(t = {t!r}, H = {H!r}): t must be finite and H a "
                                  "finite number > 0; step refused")
+        if abs(t) > MAX_TIME:
+            return self._discard(f"doStep(t = {t!r}): |t| must be <= {MAX_TIME:g} s, where "
+                                 "the SPH steps still advance the time; step refused")
+        cfg = self._setup.config
+        n_est = H / (cfg.dt if cfg.dt > 0.0 else cfg.cfl * cfg.h / cfg.c0)
+        if n_est > MAX_SPH_STEPS:
+            return self._discard(f"doStep(t = {t!r}, H = {H!r}): H needs about {n_est:.3g} "
+                                 f"SPH steps, more than the {MAX_SPH_STEPS:.0e} allowed per "
+                                 "call; use a smaller communication step. Step refused")
         bad = sup.non_finite(self._values, self._inputs)
         if bad:
             return self._discard(f"doStep at t = {t!r}: non-finite input(s) {bad}; step "

@@ -76,6 +76,8 @@ class FMUComponent:
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=instance_name)
+        #: whether the FMU can save and restore its state (the masters' retries need it)
+        self.can_save_state = bool(self.md.coSimulation.canGetAndSetFMUstate)
         self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         self.fmu.setupExperiment(startTime=start_time)
         for name, value in (parameters or {}).items():
@@ -160,7 +162,7 @@ class CosimResult:
 
 
 ROW = ("time",) + KINEMATICS + LOADS + MEAN_LOADS + ("eta_left", "eta_right", "liquid_px",
-                                                    "iterations", "residual")
+                                                    "iterations", "residual", "halvings")
 
 
 class _Interface:
@@ -285,35 +287,53 @@ class Master:
         return xt + W @ alpha
 
     # -- the run -----------------------------------------------------------------------------
-    def run(self, t_end: float, t0: float = 0.0, progress: bool = False) -> CosimResult:
+    def run(self, t_end: float, t0: float = 0.0, progress: bool = False,
+            out_csv=None) -> CosimResult:
+        """Co-simulate from t0 to t_end. A step the FMUs discard is retried from saved
+        states with H halved (:meth:`_advance`); when that fails too, or an FMU reports an
+        error, the run stops: the result has ``success`` False, the reason in ``message``
+        and every row computed so far. With ``out_csv`` each row is also appended to that
+        CSV file as it is computed (flushed), so the file keeps them even if the host
+        process dies."""
+        from fmpy.fmi1 import FMICallException
+
         n_steps = int(round((t_end - t0) / self.H))
-        # the tank's accelerations at t0 see the liquid's load at t0 (as an SSP/libcosim
-        # master's initialisation passes outputs to inputs)
-        self.rigid.set(LOADS, self.slosh.get(self.iface.names))
-        rows = [self._row(t0, 1, 0.0)]
-        k_out, f_out = self._exchange_start()
-        self.iface.push(f_out)
+        rows = []
+        writer = _CsvRows(out_csv) if out_csv is not None else None
         wall0 = _time.perf_counter()
         success, message = True, "completed"
         bar = None
         if progress:
             from tqdm import tqdm
             bar = tqdm(total=n_steps, desc=f"cosim {self.master}", unit="step")
+        t = t0
         try:
+            # the tank's accelerations at t0 see the liquid's load at t0 (as an SSP/libcosim
+            # master's initialisation passes outputs to inputs)
+            self.rigid.set(LOADS, self.slosh.get(self.iface.names))
+            self._record(rows, writer, self._row(t0, 1, 0.0))
+            k_out, f_out = self._exchange_start()
+            self.iface.push(f_out)
             for n in range(n_steps):
                 t = t0 + n * self.H
-                its, res = self._advance(t, self.H, k_out)
+                its, res, halvings = self._advance(t, self.H, k_out)
                 self._k_prev = k_out
                 k_out, f_out = self._exchange_start()
                 self.iface.push(f_out)
-                rows.append(self._row(t0 + (n + 1) * self.H, its, res))
+                self._record(rows, writer, self._row(t0 + (n + 1) * self.H, its, res, halvings))
                 if bar is not None:
                     bar.update(1)
         except (CouplingError, SloshError) as exc:
             success, message = False, str(exc)
+        except FMICallException as exc:
+            success, message = False, (f"stopped at t = {t:.6g} s: an FMU call failed: {exc}; "
+                                       f"slosh log: {self.slosh.messages[-2:]}; rigid log: "
+                                       f"{self.rigid.messages[-2:]}")
         finally:
             if bar is not None:
                 bar.close()
+            if writer is not None:
+                writer.close()
         table = np.zeros(len(rows), dtype=[(c, "f8") for c in ROW])
         for i, r in enumerate(rows):
             for c in ROW:
@@ -321,11 +341,22 @@ class Master:
         return CosimResult(table, success, message, _time.perf_counter() - wall0,
                            extra={"master": self.master, "step": self.H})
 
+    @staticmethod
+    def _record(rows, writer, row) -> None:
+        rows.append(row)
+        if writer is not None:
+            writer.write(row)
+
     def _advance(self, t, h, k0):
-        """One communication step; on a discarded step, retry from the saved states with
-        the step split in halves (up to ``max_halvings`` times)."""
-        for halving in range(self.max_halvings + 1):
-            states = (self.slosh.get_state(), self.rigid.get_state())
+        """One communication step; returns (iterations, residual, halvings). On a
+        discarded step, retry from the saved states with the step split in halves (up to
+        ``max_halvings`` times) when both FMUs can save their state; otherwise, or when
+        every retry is discarded too, raise :class:`CouplingError` (the FMUs are then
+        back at t if they could be restored)."""
+        can_retry = self.slosh.can_save_state and self.rigid.can_save_state
+        attempts = self.max_halvings + 1 if can_retry else 1
+        for halving in range(attempts):
+            states = (self.slosh.get_state(), self.rigid.get_state()) if can_retry else None
             try:
                 n_sub = 2**halving
                 hs = h / n_sub
@@ -345,16 +376,21 @@ class Master:
                     if j < n_sub - 1:
                         self.iface.push(self.slosh.get(self.iface.names))
                 if ok:
-                    return total_its, res
-                self.slosh.set_state(states[0])
-                self.rigid.set_state(states[1])
+                    return total_its, res, halving
+                if states is not None:
+                    self.slosh.set_state(states[0])
+                    self.rigid.set_state(states[1])
             finally:
-                self.slosh.free_state(states[0])
-                self.rigid.free_state(states[1])
-        raise CouplingError(f"step at t = {t:.6g} s discarded even with H / {2**self.max_halvings:g}; "
-                            f"slosh log: {self.slosh.messages[-2:]}")
+                if states is not None:
+                    self.slosh.free_state(states[0])
+                    self.rigid.free_state(states[1])
+        how = (f"even with H / {2**self.max_halvings:g}" if can_retry else
+               "and the FMUs cannot save their state, so it cannot be retried")
+        raise CouplingError(f"step at t = {t:.6g} s (H = {h:.3g} s) discarded {how}; "
+                            f"slosh log: {self.slosh.messages[-2:]}; rigid log: "
+                            f"{self.rigid.messages[-1:]}")
 
-    def _row(self, t, its, res) -> dict:
+    def _row(self, t, its, res, halvings=0) -> dict:
         k = self.rigid.get(KINEMATICS)
         f = self.slosh.get(LOADS)
         fm = self.slosh.get(MEAN_LOADS)
@@ -362,8 +398,25 @@ class Master:
         row = dict(zip(KINEMATICS, k))
         row.update(zip(LOADS, f))
         row.update(zip(MEAN_LOADS, fm))
-        row.update(time=t, eta_left=e[0], eta_right=e[1], liquid_px=e[2], iterations=its, residual=res)
+        row.update(time=t, eta_left=e[0], eta_right=e[1], liquid_px=e[2], iterations=its,
+                   residual=res, halvings=halvings)
         return row
+
+
+class _CsvRows:
+    """A CSV file of :data:`ROW` columns written row by row, flushed after each."""
+
+    def __init__(self, path):
+        self._f = open(path, "w")
+        self._f.write(",".join(ROW) + "\n")
+        self._f.flush()
+
+    def write(self, row: dict) -> None:
+        self._f.write(",".join(f"{float(row[c]):.10g}" for c in ROW) + "\n")
+        self._f.flush()
+
+    def close(self) -> None:
+        self._f.close()
 
 
 # ------------------------------------------------------------------------------------------
@@ -413,16 +466,18 @@ def ensure_fmus(fmu_dir="dist"):
 
 def cosimulate(scene, *, master="gauss-seidel", step=0.005, duration=None, fmu_dir="dist",
                extrapolation="constant", force="mean", tol=1e-6, max_iter=30,
-               progress=False) -> CosimResult:
-    """Run a coupled scene as a co-simulation of the two FMUs under ``master``."""
+               progress=False, out_csv=None, max_halvings=3) -> CosimResult:
+    """Run a coupled scene as a co-simulation of the two FMUs under ``master``; with
+    ``out_csv`` the rows are appended to that file as they are computed (:meth:`Master.run`)."""
     slosh_path, rigid_path = ensure_fmus(fmu_dir)
     p_slosh, p_rigid = fmu_parameters(scene)
     slosh = FMUComponent(slosh_path, "slosh", p_slosh)
     rigid = FMUComponent(rigid_path, "rigid", p_rigid)
     try:
         m = Master(slosh, rigid, step, master=master, extrapolation=extrapolation, force=force,
-                   tol=tol, max_iter=max_iter)
-        return m.run(scene.duration if duration is None else duration, progress=progress)
+                   tol=tol, max_iter=max_iter, max_halvings=max_halvings)
+        return m.run(scene.duration if duration is None else duration, progress=progress,
+                     out_csv=out_csv)
     finally:
         slosh.close()
         rigid.close()

@@ -267,9 +267,12 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _o("slosh_Fx", "N", "slosh force of the liquid on the tank along x, inertial, times tank_width"),
     _o("slosh_Fy", "N", "slosh force of the liquid on the tank along y, inertial, times tank_width"),
     _o("slosh_Mz", "N.m", "slosh torque of the liquid on the tank about C, times tank_width"),
-    _o("eta_left", "m", "free-surface elevation above the still level at the left wall"),
-    _o("eta_right", "m", "free-surface elevation above the still level at the right wall"),
-    _o("eta_probe", "m", "free-surface elevation above the still level at probe_x"),
+    _o("eta_left", "m",
+       "free-surface elevation above the still level at the left wall (-fill_depth where dry)"),
+    _o("eta_right", "m",
+       "free-surface elevation above the still level at the right wall (-fill_depth where dry)"),
+    _o("eta_probe", "m",
+       "free-surface elevation above the still level at probe_x (-fill_depth where dry)"),
     _o("liquid_px", "N.s", "liquid momentum along x, inertial, times tank_width", init=_MOMENTUM),
     _o("liquid_py", "N.s", "liquid momentum along y, inertial, times tank_width", init=_MOMENTUM),
     _o("liquid_kinetic_energy", "J", "liquid kinetic energy, inertial frame, times tank_width",
@@ -469,12 +472,37 @@ def slosh_setup(values: dict) -> SloshSetup:
         config = sph_config(tank, liquid, sph, max_accel=v["max_accel"])
     except ParameterError as exc:
         raise ParameterError(fmu_message(str(exc))) from None
+    check_size(config)
     return SloshSetup(tank, liquid, sph, config, float(v["probe_x"]), float(v["tank_width"]),
                       v["fidelity"], retries, threads)
 
 
 _SPH_KEYS = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
              "artificial_viscosity", "delta_sph", "wall", "density_error_limit")
+
+
+#: Largest particle count and neighbour-grid size a slosh FMU accepts (issue 7: a dx far
+#: too fine would exhaust the host's memory or take hours per step instead of failing).
+MAX_PARTICLES = 1_000_000
+MAX_GRID_CELLS = 20_000_000
+
+
+def check_size(config) -> None:
+    """Refuse a configuration whose particle lattice or cell grid exceeds
+    :data:`MAX_PARTICLES` / :data:`MAX_GRID_CELLS`, naming dx and the allowed range."""
+    n = config.nx * config.ny
+    if n > MAX_PARTICLES:
+        dx_min = math.sqrt(config.length * config.fill_depth / MAX_PARTICLES)
+        raise ParameterError(f"dx = {config.dx!r} gives {n:.3g} particles for tank_length x "
+                             f"fill_depth; at most {MAX_PARTICLES:.0e} are allowed "
+                             f"(dx >= {dx_min:.3g})")
+    cell = config.support_radius
+    cells = (config.length / cell + 4.0) * (config.height / cell + 4.0)
+    if cells > MAX_GRID_CELLS:
+        raise ParameterError(f"tank_height = {config.height!r} with dx = {config.dx!r}: the "
+                             f"neighbour grid needs {cells:.3g} cells; at most "
+                             f"{MAX_GRID_CELLS:.0e} are allowed (tank_height <= "
+                             f"{MAX_GRID_CELLS / (config.length / cell + 4.0) * cell:.3g})")
 
 
 def _integer(name: str, value, lo: int, hi: int) -> int:
@@ -630,7 +658,9 @@ class SPHSloshModel:
             s, b = self.solver, self.setup.width
             fx, fy, mz = self._load
             px, py = s.liquid_momentum()
-            eta = self.probes.elevations(s.state)
+            import numpy as np
+            # a dry probe (no liquid under it, NaN in the core) reads the floor: -d
+            eta = np.nan_to_num(self.probes.elevations(s.state), nan=-s.cfg.fill_depth)
             self._outputs = dict(
                 slosh_Fx=b * fx, slosh_Fy=b * fy, slosh_Mz=b * mz,
                 eta_left=float(eta[0]), eta_right=float(eta[1]), eta_probe=float(eta[2]),

@@ -58,6 +58,10 @@ class ParticleState:
         return ParticleState(*(a.copy() for a in (self.x, self.y, self.vx, self.vy, self.rho, self.m)))
 
 
+#: check_health's time-step collapse limit, a fraction of the still liquid's step
+DT_COLLAPSE = 1e-3
+
+
 def step_towards(dt_stable: float, remaining: float) -> float:
     """The step to take with ``remaining`` time to a target: the stable step, the exact
     remainder when it would (nearly) overshoot, or half the remainder when a stable step
@@ -340,11 +344,15 @@ class SPHSolver:
 
     def check_health(self) -> None:
         """Raise :class:`SimulationDiverged` naming the check, the time and the value if the
-        state shows a blow-up: non-finite values, density deviation beyond the limit, a
-        particle outside the tank."""
+        state shows a blow-up (issue 7): non-finite values, density deviation beyond
+        ``density_error_limit``, a particle outside the tank, or the adaptive time step
+        (SPEC §2) collapsed below :data:`DT_COLLAPSE` times the still liquid's step
+        (acoustic cfl h / c0, or the viscous one if smaller): a speed near 1/DT_COLLAPSE
+        times c0 or an acceleration that only a blow-up gives; left alone, the stepping
+        loops would crawl on and hang the host."""
         s, c = self.state, self.cfg
-        for name in ("x", "y", "vx", "vy", "rho"):
-            a = getattr(s, name)
+        for name in ("x", "y", "vx", "vy", "rho", "ax", "ay"):
+            a = getattr(self, name) if name in ("ax", "ay") else getattr(s, name)
             if not np.all(np.isfinite(a)):
                 raise SimulationDiverged(self.time, f"non-finite {name}", float(np.sum(~np.isfinite(a))), "count of particles")
         err = self.density_error_max()
@@ -353,6 +361,15 @@ class SPHSolver:
         outside = int(np.sum((s.x < 0) | (s.x > c.length) | (s.y < 0) | (s.y > c.height)))
         if outside:
             raise SimulationDiverged(self.time, "particles outside the tank", outside)
+        if c.dt <= 0.0:
+            ref = c.cfl * c.h / c.c0
+            if c.viscosity > 0.0:
+                ref = min(ref, 0.125 * c.h * c.h * c.rho0 / c.viscosity)
+            dt = self.stable_dt()
+            if dt < DT_COLLAPSE * ref:
+                raise SimulationDiverged(self.time, "time step dt (s)", dt,
+                                         f"collapsed below {DT_COLLAPSE:g} x the still "
+                                         f"liquid's step {ref:.3g} s")
 
     # -- state for rollback ----------------------------------------------------------------
     def snapshot(self) -> dict:

@@ -1,0 +1,407 @@
+"""Detecting trouble and failing cleanly (issue 7): the SPH step checks, bad parameters
+refused at initialisation by the core and by both FMUs, steps refused by the FMUs, and the
+master's reaction to a discarded step (retry with a smaller H from saved states, else stop
+and keep every row).
+
+References: each check is provoked by a state built to violate exactly that check (so the
+test fails if the check is missing or names the wrong thing); the master's retry is
+checked against the same run whose FMU refuses before computing anything (the saved
+states must make both bit-identical); the rows kept are compared with the CSV written.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE, free)
+
+from slosh_fmu import fmu_support
+from slosh_fmu.coupling import CouplingError, FMUComponent, Master, ensure_fmus
+from slosh_fmu.errors import ParameterError, SimulationDiverged
+from slosh_fmu.scene import Liquid, SPHSettings, Tank, sph_config
+from slosh_fmu.solver import DT_COLLAPSE, SPHSolver
+
+OK, DISCARD, FATAL = 0, 2, 4
+DX = 0.048                       # m: tank B with 4 layers, 20 x 4 = 80 particles
+SLOSH = dict(dx=DX)
+RIGID = dict(mass=100.0, push_amplitude=30.0)
+
+
+# --------------------------------------------------------------------------------------
+# the SPH step checks (core)
+# --------------------------------------------------------------------------------------
+def small_solver(**liquid):
+    return SPHSolver(sph_config(Tank(0.96, 1.0), Liquid(0.192, **liquid),
+                                SPHSettings.from_dict({"dx": DX, "preset": "clean"})))
+
+
+def provoke(solver, what):
+    s = solver.state
+    if what == "nan":
+        s.vy[3] = math.nan
+    elif what == "density":
+        s.rho[5] = 1.5 * solver.cfg.rho0
+    elif what == "outside":
+        s.x[7] = -0.01
+    elif what == "dt":
+        s.vx[0] = 2.0 / DT_COLLAPSE * solver.cfg.c0     # dt = cfl h / (c0 + |v|max)
+
+
+@pytest.mark.parametrize("what, check, value", [
+    ("nan", "non-finite vy", 1.0),
+    ("density", "max |rho/rho0 - 1|", 0.5),
+    ("outside", "particles outside the tank", 1.0),
+    ("dt", "time step dt (s)", None),
+])
+def test_each_step_check_names_time_check_and_value(what, check, value):
+    solver = small_solver()
+    solver.check_health()                    # the hydrostatic start passes every check
+    solver.time = 1.25
+    provoke(solver, what)
+    with pytest.raises(SimulationDiverged) as err:
+        solver.check_health()
+    e = err.value
+    assert e.time == 1.25 and e.check == check
+    if value is not None:
+        assert e.value == pytest.approx(value, rel=0.01)
+    else:    # the collapsed step: cfl h / (c0 + 2000 c0) against DT_COLLAPSE cfl h / c0
+        c = solver.cfg
+        assert e.value == pytest.approx(c.cfl * c.h / (c.c0 * (1 + 2.0 / DT_COLLAPSE)))
+        assert e.value < DT_COLLAPSE * c.cfl * c.h / c.c0
+    assert "t = 1.25 s" in str(e) and check in str(e) and f"{e.value:.6g}" in str(e)
+
+
+def test_a_very_viscous_liquid_is_not_a_collapsed_step():
+    """The viscous step 0.125 h^2 rho / mu is small but constant (mu = 1e6 Pa s: 1e-3 of
+    the acoustic step): the collapse is measured against it, not against cfl h / c0."""
+    solver = small_solver(viscosity=1e6)
+    c = solver.cfg
+    assert solver.stable_dt() < DT_COLLAPSE * c.cfl * c.h / c.c0
+    solver.check_health()
+
+
+# --------------------------------------------------------------------------------------
+# bad parameters: the core and both FMUs refuse them, naming parameter, value and range
+# --------------------------------------------------------------------------------------
+NAN = float("nan")
+SLOSH_BAD = [
+    ({"tank_length": 0.0}, ["tank_length", "0.0", "> 0"]),
+    ({"tank_height": -1.0}, ["tank_height", "-1.0", "> 0"]),
+    ({"tank_width": NAN}, ["tank_width", "nan", "not finite"]),
+    ({"fill_depth": 0.0}, ["fill_depth", "0.0", "> 0"]),
+    ({"fill_depth": 1.0}, ["fill_depth", "1.0", "below tank_height"]),
+    ({"dx": 0.0}, ["dx", "0.0", "> 0"]),
+    ({"dx": NAN}, ["dx", "nan", "not finite"]),
+    ({"dx": 0.06}, ["dx", "0.06", "too coarse", "fill_depth", "dx <= 0.048"]),
+    ({"dx": 1e-5}, ["dx", "1e-05", "particles", "dx >= "]),
+    ({"tank_height": 1e7}, ["tank_height", "10000000.0", "tank_height <= "]),
+    ({"kernel": "quintic"}, ["kernel", "'quintic'", "gaussian", "wendland-c2", "cubic-spline"]),
+    ({"rho": NAN}, ["rho", "nan", "not finite"]),
+    ({"gravity": -9.81}, ["gravity", "-9.81", "[0, 1000]"]),
+    ({"cm_x": float("inf")}, ["cm_x", "inf", "not finite"]),
+    ({"h_over_dx": 5.0}, ["h_over_dx", "5.0", "[0.8, 3]"]),
+    ({"cfl": 0.0}, ["cfl", "0.0", "(0, 1]"]),
+    ({"max_accel": NAN}, ["max_accel", "nan", "not finite"]),
+]
+RIGID_BAD = [
+    ({"mass": 0.0}, ["mass", "0.0", "> 0"]),
+    ({"mass": NAN}, ["mass", "nan", "not finite"]),
+    ({"inertia": -1.0}, ["inertia", "-1.0", "> 0"]),
+    ({"joint": "hinge"}, ["joint", "'hinge'", "prismatic-x", "revolute", "free"]),
+    ({"max_step": 0.0}, ["max_step", "0.0", "> 0"]),
+    ({"x0": NAN}, ["x0", "nan", "not finite"]),
+    ({"push_omega": -1.0}, ["push_omega", "-1.0", "[0, 1e+06]"]),
+]
+
+
+def _assert_words(text, words):
+    for w in words:
+        assert w in text, (w, text)
+
+
+@pytest.mark.parametrize("bad, words", SLOSH_BAD)
+def test_core_refuses_bad_slosh_parameters(bad, words):
+    values = fmu_support.start_values(fmu_support.SLOSH_TANK_VARIABLES)
+    values.update(SLOSH, **bad)
+    with pytest.raises(ParameterError) as err:
+        fmu_support.slosh_setup(values)
+    _assert_words(str(err.value), words)
+
+
+@pytest.mark.parametrize("bad, words", RIGID_BAD)
+def test_core_refuses_bad_rigid_parameters(bad, words):
+    values = fmu_support.start_values(fmu_support.RIGID_TANK_VARIABLES)
+    values.update(RIGID, **bad)
+    with pytest.raises(ParameterError) as err:
+        fmu_support.RigidTankModel(fmu_support.rigid_setup(values))
+    _assert_words(str(err.value), words)
+
+
+@pytest.fixture(scope="module")
+def fmu_paths(tmp_path_factory):
+    return ensure_fmus(tmp_path_factory.mktemp("dist"))
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmu_paths, tmp_path_factory):
+    return {p.stem: extract(str(p), unzipdir=str(tmp_path_factory.mktemp(p.stem)))
+            for p in fmu_paths}
+
+
+class Instance:
+    """One FMU instance over fmpy's low-level API; the log as (status, message)."""
+
+    def __init__(self, unzipdir, name="inst"):
+        md = read_model_description(unzipdir)
+        self.vars = {v.name: v for v in md.modelVariables}
+        self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+        self.messages = []
+        self._cb = fmi2CallbackFunctions()
+        self._cb.logger = fmi2CallbackLoggerTYPE(
+            lambda env, inst, status, cat, msg: self.messages.append((status, msg.decode())))
+        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(callbacks=self._cb, loggingOn=True)
+
+    def text(self):
+        return "\n".join(m for _, m in self.messages)
+
+    def set(self, **values):
+        for name, value in values.items():
+            v = self.vars[name]
+            {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
+             "String": self.fmu.setString}[v.type]([v.valueReference], [value])
+
+    def get(self, name):
+        v = self.vars[name]
+        return {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger}[v.type]([v.valueReference])[0]
+
+    def init(self, **values):
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.set(**values)
+        self.fmu.exitInitializationMode()
+
+    def step(self, t, h):
+        """The doStep status (OK or the status of the FMICallException)."""
+        try:
+            self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            return OK
+        except FMICallException as exc:
+            return exc.status
+
+    def free(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def _fmu_refuses(unzipdir, values, words):
+    inst = Instance(unzipdir)
+    try:
+        with pytest.raises(FMICallException) as err:
+            inst.init(**values)
+        # pythonfmu 0.7.0 turns any exception in exitInitializationMode into fmi2Fatal:
+        # the only refusal it can give there (the C++ wrapper never returns fmi2Error)
+        assert err.value.status == FATAL
+        _assert_words(inst.text(), words + ["parameters refused"])
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("bad, words", SLOSH_BAD)
+def test_slosh_fmu_refuses_bad_parameters_at_initialisation(unzipped, bad, words):
+    _fmu_refuses(unzipped["SloshTank"], {**SLOSH, **bad}, words)
+
+
+@pytest.mark.parametrize("bad, words", RIGID_BAD)
+def test_rigid_fmu_refuses_bad_parameters_at_initialisation(unzipped, bad, words):
+    _fmu_refuses(unzipped["RigidTank"], {**RIGID, **bad}, words)
+
+
+def test_the_host_survives_refused_instances(unzipped):
+    """After the refusals above in this process, a new instance of each FMU initialises and
+    steps (the refused ones were freed without corrupting the host)."""
+    for name, params in (("SloshTank", SLOSH), ("RigidTank", RIGID)):
+        inst = Instance(unzipped[name])
+        try:
+            inst.init(**params)
+            assert inst.step(0.0, 0.01) == OK
+        finally:
+            inst.free()
+
+
+# --------------------------------------------------------------------------------------
+# steps the FMUs refuse: Discard, a logged reason, the instance unchanged and usable
+# --------------------------------------------------------------------------------------
+def _outputs(inst):
+    return tuple(inst.get(n) for n in inst.outputs)
+
+
+@pytest.mark.parametrize("inputs, h, t, words", [
+    ({"ax": 1e12}, 0.01, 0.0, ["failed", "1/8"]),             # blow-up: retried, then refused
+    ({"vy": float("inf")}, 0.01, 0.0, ["non-finite input", "'vy': inf"]),
+    ({}, 1e6, 0.0, ["SPH steps", "smaller communication step"]),
+    ({}, 0.01, 1e10, ["|t| must be <= 1e+09"]),
+    ({}, float("nan"), 0.0, ["H a finite number > 0"]),
+])
+def test_slosh_fmu_discards_and_stays_usable(unzipped, inputs, h, t, words):
+    inst = Instance(unzipped["SloshTank"])
+    try:
+        inst.init(**SLOSH)
+        assert inst.step(0.0, 0.01) == OK
+        before = _outputs(inst)
+        inst.set(**inputs)
+        assert inst.step(t if t else 0.01, h) == DISCARD
+        _assert_words(inst.text(), words)
+        assert any(s == DISCARD for s, _ in inst.messages)
+        assert _outputs(inst) == before                   # the liquid stayed at t
+        inst.set(**{k: 0.0 for k in inputs})
+        assert inst.step(0.01, 0.01) == OK                 # and steps on
+        assert inst.get("particle_count") == 80
+        assert all(math.isfinite(v) for v in _outputs(inst))
+    finally:
+        inst.free()
+
+
+def test_absurd_acceleration_is_caught_by_a_named_check(unzipped):
+    inst = Instance(unzipped["SloshTank"])
+    try:
+        inst.init(**SLOSH)
+        inst.set(ax=1e12)
+        assert inst.step(0.0, 0.01) == DISCARD
+        text = inst.text()
+        assert "SimulationDiverged" in text and "simulation diverged at t = " in text
+        assert any(c in text for c in ("time step dt", "max |rho/rho0 - 1|", "outside the tank",
+                                       "non-finite"))
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("params, inputs, h, words", [
+    ({"max_step": 1e-9}, {}, 0.01, ["substeps", "larger max_step"]),
+    ({}, {"slosh_Fx": float("nan")}, 0.01, ["non-finite input", "'slosh_Fx': nan"]),
+    ({"mass": 1e-300}, {"ext_Fx": 1e300}, 0.01, ["rigid tank step from t = 0 s", "finite"]),
+])
+def test_rigid_fmu_discards_and_stays_usable(unzipped, params, inputs, h, words):
+    inst = Instance(unzipped["RigidTank"])
+    try:
+        inst.init(**{**RIGID, **params})
+        before = (inst.get("x"), inst.get("vx"))
+        inst.set(**inputs)
+        assert inst.step(0.0, h) == DISCARD
+        _assert_words(inst.text(), words)
+        assert (inst.get("x"), inst.get("vx")) == before
+        inst.set(**{k: 0.0 for k in inputs})
+        if "max_step" not in params:
+            assert inst.step(0.0, h) == OK
+            assert inst.get("vx") > 0.0
+    finally:
+        inst.free()
+
+
+# --------------------------------------------------------------------------------------
+# the master's reaction
+# --------------------------------------------------------------------------------------
+class Flaky:
+    """An FMUComponent whose doStep is discarded on a rule ``refuse(t, h)``. With
+    ``compute_first`` the real FMU steps before the discard is reported (its state has
+    moved: the master must restore it), else nothing is computed."""
+
+    def __init__(self, comp, refuse, compute_first):
+        self._c, self._refuse, self._first = comp, refuse, compute_first
+        self.refused = []
+
+    def __getattr__(self, name):
+        return getattr(self._c, name)
+
+    def step(self, t, h):
+        if self._refuse(t, h):
+            self.refused.append((round(t, 9), h))
+            if self._first:
+                self._c.step(t, h)
+            return False
+        return self._c.step(t, h)
+
+
+def _coupled(fmu_paths, master, refuse=None, compute_first=False, halvings=3,
+             slosh=None, rigid=None, duration=0.1, out_csv=None):
+    s = FMUComponent(fmu_paths[0], "slosh", {**SLOSH, **(slosh or {})})
+    r = FMUComponent(fmu_paths[1], "rigid", {**RIGID, **(rigid or {})})
+    try:
+        flaky = Flaky(s, refuse, compute_first) if refuse else s
+        m = Master(flaky, r, 0.02, master=master, max_halvings=halvings)
+        return m.run(duration, out_csv=out_csv), getattr(flaky, "refused", [])
+    finally:
+        s.close()
+        r.close()
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "iqn-ils"])
+def test_discarded_step_is_retried_with_smaller_h_from_saved_state(fmu_paths, master):
+    """The slosh FMU refuses the step at t = 0.04 s with H = 0.02 s. Whether it computed
+    first (state moved) or not, the master restores both FMUs and takes two steps of
+    H / 2: the two runs agree bit for bit, the row records one halving."""
+    refuse = lambda t, h: abs(t - 0.04) < 1e-9 and h > 0.015       # noqa: E731
+    moved, log_m = _coupled(fmu_paths, master, refuse, compute_first=True)
+    clean, log_c = _coupled(fmu_paths, master, refuse, compute_first=False)
+    assert moved.success and clean.success
+    assert len(log_m) >= 1 and len(log_c) >= 1
+    assert len(moved.table) == len(clean.table) == 6
+    for name in moved.table.dtype.names:
+        np.testing.assert_array_equal(moved.table[name], clean.table[name], err_msg=name)
+    assert list(moved.table["halvings"]) == [0, 0, 0, 1, 0, 0]
+    assert moved.table["iterations"][3] >= 2          # two substeps, each one sweep or more
+
+
+def test_step_discarded_at_every_h_stops_and_keeps_every_row(fmu_paths, tmp_path):
+    csv = tmp_path / "cut.csv"
+    refuse = lambda t, h: t > 0.05                                   # noqa: E731
+    result, log = _coupled(fmu_paths, "jacobi", refuse, halvings=2, out_csv=csv)
+    assert not result.success
+    assert "t = 0.06 s" in result.message and "discarded even with H / 4" in result.message
+    assert len(log) == 3                                    # H, H/2, H/4 at t = 0.06
+    np.testing.assert_allclose(result.table["time"], [0.0, 0.02, 0.04, 0.06])
+    data = np.genfromtxt(csv, delimiter=",", names=True)
+    assert data.dtype.names == result.table.dtype.names
+    for name in data.dtype.names:
+        np.testing.assert_allclose(data[name], result.table[name], rtol=1e-9, atol=1e-12)
+
+
+def test_physical_blow_up_stops_the_master_with_the_rows_so_far(fmu_paths, tmp_path):
+    """A push far beyond what the liquid's sound speed allows (100 kN on a 100 kg/m tank,
+    c0 from gravity only): the density check fails inside the slosh FMU, its retries and
+    the master's halvings fail too, and the run stops at a named time with every row
+    before it, finite, in the CSV."""
+    csv = tmp_path / "blow.csv"
+    result, _ = _coupled(fmu_paths, "gauss-seidel", rigid={"push_amplitude": 1e5},
+                         halvings=1, duration=0.4, out_csv=csv)
+    assert not result.success, result.message
+    assert "discarded even with H / 2" in result.message
+    assert "max |rho/rho0 - 1|" in result.message or "time step" in result.message
+    n = len(result.table)
+    assert 2 <= n < 21
+    assert all(np.all(np.isfinite(result.table[c])) for c in result.table.dtype.names)
+    data = np.genfromtxt(csv, delimiter=",", names=True)
+    assert data.shape == (n,)
+    np.testing.assert_allclose(data["x"], result.table["x"], rtol=1e-9, atol=1e-15)
+
+
+def test_fmus_without_saved_states_stop_at_once(fmu_paths):
+    """If an FMU cannot save its state the master does not retry: one refusal stops it."""
+    s = FMUComponent(fmu_paths[0], "slosh", SLOSH)
+    r = FMUComponent(fmu_paths[1], "rigid", RIGID)
+    try:
+        s.can_save_state = False
+        flaky = Flaky(s, lambda t, h: t > 0.01, compute_first=False)
+        result = Master(flaky, r, 0.02, master="gauss-seidel").run(0.1)
+        assert not result.success and "cannot save their state" in result.message
+        assert len(flaky.refused) == 1 and len(result.table) == 2
+    finally:
+        s.close()
+        r.close()
