@@ -242,7 +242,8 @@ def evaluate_point(point: dict) -> dict:
     Keys read: ``scene``, ``duration``, the :data:`SPH_KNOBS`, ``coupling``
     ('prescribed', 'monolithic' or a master name), ``H``, ``fidelity``, ``reference``
     ('linear' or 'fine'), ``reference_file`` (the fine reference's .npz),
-    ``series_dir`` (where to save this point's time series, '' for nowhere), ``threads``
+    ``series_dir`` (where to save this point's time series, '' for nowhere), ``fmu_dir``
+    (where the FMUs are, for co-simulation points; default ./dist), ``threads``
     (numba threads for the run, default 1: every point is measured on one core, and the
     sweep's parallelism is over points).
     Returns the run's wall time (``run_wall_s``, the sampling loop's, without set-up and
@@ -259,7 +260,8 @@ def evaluate_point(point: dict) -> dict:
     try:
         _warm_up(scene, scene.body is not None)
         cpu0 = _time.process_time()
-        run = _run(scene, duration, coupling, float(point.get("H") or 0.0), point.get("fidelity") or "sph")
+        run = _run(scene, duration, coupling, float(point.get("H") or 0.0), point.get("fidelity") or "sph",
+                   point.get("fmu_dir") or "dist")
         run["cpu"] = _time.process_time() - cpu0
         threads = numba.get_num_threads()
     finally:
@@ -279,7 +281,7 @@ def evaluate_point(point: dict) -> dict:
     return out
 
 
-def _run(scene, duration: float, coupling: str, H: float, fidelity: str) -> dict:
+def _run(scene, duration: float, coupling: str, H: float, fidelity: str, fmu_dir="dist") -> dict:
     if scene.body is None:
         from .simulate import simulate
         r = simulate(scene, duration=duration)
@@ -292,16 +294,16 @@ def _run(scene, duration: float, coupling: str, H: float, fidelity: str) -> dict
         return dict(table=r.table, wall=r.wall_time, success=r.success, message=r.message,
                     particles=r.particle_count, steps=r.steps, liquid_mass=r.liquid_mass,
                     c0=r.extra["config"].c0)
-    return _cosim(scene, duration, coupling, H, fidelity)
+    return _cosim(scene, duration, coupling, H, fidelity, fmu_dir)
 
 
-def _cosim(scene, duration: float, master: str, H: float, fidelity: str) -> dict:
-    """A co-simulation of the two FMUs (built into ./dist if missing) with the slosh
+def _cosim(scene, duration: float, master: str, H: float, fidelity: str, fmu_dir="dist") -> dict:
+    """A co-simulation of the two FMUs (built into ``fmu_dir`` if missing) with the slosh
     FMU's ``fidelity``."""
     from .coupling import MASTERS, FMUComponent, Master, ensure_fmus, fmu_parameters
     from .monolithic import MonolithicSolver
     check_choice("master", master, MASTERS)
-    slosh_path, rigid_path = ensure_fmus("dist")
+    slosh_path, rigid_path = ensure_fmus(fmu_dir)
     p_slosh, p_rigid = fmu_parameters(scene)
     p_slosh["fidelity"] = fidelity
     mono = MonolithicSolver.from_scene(scene)  # the same lattice: its liquid mass and c0
@@ -471,8 +473,9 @@ def recommendation_table(rows, title: str = "") -> str:
     """The Markdown table of the recommended settings with their measured cost and errors."""
     rec = recommend(rows)
     coupled = any(_finite(r.get("x_rms_rel")) for r in rows)
-    head = "| choice | settings | wall (s) | wall / simulated s | worst RMS rel | Fx RMS rel | eta RMS rel |"
-    sep = "|---|---|---|---|---|---|---|"
+    head = ("| choice | settings | wall (s) | CPU (s) | wall / simulated s | worst RMS rel | Fx max rel | Fx RMS rel | "
+            "eta max rel | eta RMS rel |")
+    sep = "|---|---|---|---|---|---|---|---|---|---|"
     if coupled:
         head += " x RMS rel | vx RMS rel |"
         sep += "---|---|"
@@ -481,8 +484,10 @@ def recommendation_table(rows, title: str = "") -> str:
         r = rec.get(name)
         if r is None:
             continue
-        line = (f"| {name} | {settings_text(r)} | {float(r['run_wall_s']):.1f} | {float(r['realtime_factor']):.2f} | "
-                f"{float(r['worst_rms_rel']):.3f} | {float(r['Fx_rms_rel']):.3f} | {float(r['eta_rms_rel']):.3f} |")
+        cpu = f"{float(r['run_cpu_s']):.1f}" if _finite(r.get("run_cpu_s")) else "–"
+        line = (f"| {name} | {settings_text(r)} | {float(r['run_wall_s']):.1f} | {cpu} | {float(r['realtime_factor']):.2f} | "
+                f"{float(r['worst_rms_rel']):.3f} | {float(r['Fx_max_rel']):.3f} | {float(r['Fx_rms_rel']):.3f} | "
+                f"{float(r['eta_max_rel']):.3f} | {float(r['eta_rms_rel']):.3f} |")
         if coupled:
             line += f" {float(r['x_rms_rel']):.2e} | {float(r['vx_rms_rel']):.2e} |"
         lines.append(line)
@@ -491,16 +496,16 @@ def recommendation_table(rows, title: str = "") -> str:
 
 def points_table(rows) -> str:
     """Every point as a Markdown table row (family, label, cost, errors, noise, damping)."""
-    lines = ["| id | family | point | wall (s) | worst RMS rel | Fx max rel | Fx RMS rel | eta RMS rel | x RMS rel | "
+    lines = ["| id | family | point | wall (s) | CPU (s) | worst RMS rel | Fx max rel | Fx RMS rel | eta RMS rel | x RMS rel | "
              "noise rel | eta amp ratio | status |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         def f(k, fmt=".3f"):
             return format(float(r[k]), fmt) if _finite(r.get(k)) else "–"
         status = r.get("status", "")
         if status == "ok" and r.get("success") not in (True, "True", 1):
             status = "blew up"
-        lines.append(f"| {r['point_id']} | {r['family']} | {r['label']} | {f('run_wall_s', '.1f')} | {f('worst_rms_rel')} | "
+        lines.append(f"| {r['point_id']} | {r['family']} | {r['label']} | {f('run_wall_s', '.1f')} | {f('run_cpu_s', '.1f')} | {f('worst_rms_rel')} | "
                      f"{f('Fx_max_rel')} | {f('Fx_rms_rel')} | {f('eta_rms_rel')} | {f('x_rms_rel', '.2e')} | "
                      f"{f('force_noise_rel')} | {f('eta_amplitude_ratio', '.2f')} | {status} |")
     return "\n".join(lines) + "\n"
@@ -544,6 +549,16 @@ def plot_pareto(rows, path, *, title: str = "", cost="run_wall_s", error="worst_
 
 
 # --------------------------------------------------------------------------- a study
+def cost_estimate(point: dict) -> float:
+    """Relative cost of a point, for the order of submission: particles (1/dx^2) times
+    steps (duration / (cfl h), at a c0 that does not change much) times neighbours
+    ((h/dx)^2), so duration (h/dx) / (cfl dx^3); co-simulation points count double."""
+    dx, hdx = float(point["dx"]), float(point["h_over_dx"])
+    c = float(point["duration"]) * hdx / (float(point["cfl"]) * dx**3)
+    return 2 * c if point.get("coupling") not in ("prescribed", "monolithic") else c
+
+
+
 def fine_reference(study: Study, out: Path, *, scheduler=None, n_workers=None, progress=True) -> Path:
     """For scenes without a linear reference: the monolithic (or prescribed) solver at the
     study's finest dx, saved as out/reference.npz; returns its path."""
@@ -570,7 +585,7 @@ def run_reference(point: dict) -> dict:
 
 
 def run_study(study: Study, out, *, scheduler=None, n_workers=None, progress=True, resume=False,
-              save_series_files=True) -> dict:
+              save_series_files=True, fmu_dir="dist") -> dict:
     """Run ``study`` into the folder ``out``: tradeoff.csv (every point, written by
     :func:`~slosh_fmu.sweep.run_sweep`), pareto.png, tradeoff.md (the recommendation
     table and every point). Returns {'rows', 'csv', 'png', 'table'}."""
@@ -584,7 +599,14 @@ def run_study(study: Study, out, *, scheduler=None, n_workers=None, progress=Tru
         study = dataclasses.replace(study, families={**study.families, "dx": [
             d for d in study.families.get("dx", []) if d != dx_ref]})
     pts = study_points(study, series_dir=out / "series" if save_series_files else None, reference_file=ref_file)
+    if any(p["coupling"] not in ("prescribed", "monolithic") for p in pts):
+        from .coupling import ensure_fmus
+        fmu_dir = Path(fmu_dir).resolve()
+        ensure_fmus(fmu_dir)  # once, here: the workers would race to build them
+        for p in pts:
+            p["fmu_dir"] = str(fmu_dir)
     csv_path = out / "tradeoff.csv"
+    pts.sort(key=cost_estimate, reverse=True)  # the longest first: the workers finish together
     rows = run_sweep(evaluate_point, pts, csv_path, scheduler=scheduler, n_workers=n_workers,
                      progress=progress, columns=COLUMNS, resume=resume)
     title = f"{study.scene}: {study.duration:g} s, reference {study.reference}"
