@@ -10,10 +10,15 @@ one numba thread per point, ``--workers`` points at a time.
 Shortened so that the whole study fits some 30-40 minutes on the shared 2-core machine
 (what each scene runs is printed and written into the results):
 
-- ``paper-a``: the whole 2 s, base dx = 40 mm (the paper's 25 mm is in the dx family),
-  adaptive step (the scene's fixed 2e-4 s would make the CFL knob void);
-- ``paper-c-30N-1000kg``: 4 s of the 10 s (two push periods), base dx = 16 mm;
-- ``paper-b`` (early case B, linear up to ~3 s): 3 s, base dx = 16 mm.
+- ``paper-a``: the whole 2 s, base dx = 40 mm, dx family 80 to 20 mm, adaptive step
+  (the scene's fixed 2e-4 s would make the CFL knob void);
+- ``paper-c-30N-1000kg``: 3 s of the 10 s (1.5 push periods), base dx = 20 mm, dx family
+  40 to 14 mm;
+- ``paper-b`` (early case B, linear up to ~3 s): 2.5 s, base dx = 20 mm, dx 40 to 14 mm.
+
+The front is drawn on CPU time by default (``--cost cpu``): each point runs on one
+thread, and on the shared machine its wall time counts the waits for a core (up to 7x the
+CPU time in the README run).
 
 Writes ``benchmarks/results/tradeoff/<scene>/`` (tradeoff.csv, pareto.png, tradeoff.md,
 series/) and ``benchmarks/results/tradeoff.md`` (every scene's recommendation table).
@@ -40,11 +45,11 @@ except ImportError:  # pragma: no cover - run from a checkout without installing
 
 from slosh_fmu.tradeoff import make_study, run_study  # noqa: E402
 
-#: scene -> (base dx (m), duration (s)) of the README study.
+#: scene -> (base dx (m), duration (s), finest dx of the dx family (m)) of the README study.
 PLANS = {
-    "paper-a": (0.04, 2.0),
-    "paper-c-30N-1000kg": (0.016, 4.0),
-    "paper-b": (0.016, 3.0),
+    "paper-a": (0.04, 2.0, 0.02),
+    "paper-c-30N-1000kg": (0.02, 3.0, 0.014),
+    "paper-b": (0.02, 2.5, 0.014),
 }
 
 
@@ -72,12 +77,16 @@ def main(argv=None) -> int:
     p.add_argument("--resume", action="store_true")
     p.add_argument("--retry-failed", action="store_true", help="with --resume: run the failed points again")
     p.add_argument("--no-coupling-points", action="store_true")
+    p.add_argument("--cost", default="cpu", choices=("wall", "cpu"),
+                   help="front on the runs' CPU time (default: the machine is shared, wall time counts "
+                        "the waits for a core) or wall time")
     args = p.parse_args(argv)
     out = Path(args.out)
     tables = []
     for name in args.scenes.split(","):
-        dx, duration = PLANS.get(name, (None, None))
-        study = make_study(name, base_dx=dx, duration=duration, coupling_points=not args.no_coupling_points)
+        dx, duration, finest = PLANS.get(name, (None, None, None))
+        study = make_study(name, base_dx=dx, duration=duration, finest_dx=finest,
+                           coupling_points=not args.no_coupling_points)
         folder = out / name
         if args.resume and args.retry_failed:
             n = drop_failed(folder / "tradeoff.csv")
@@ -88,7 +97,7 @@ def main(argv=None) -> int:
               f"reference {study.reference}", flush=True)
         t0 = time.perf_counter()
         res = run_study(study, folder, scheduler=args.scheduler, n_workers=args.workers, resume=args.resume,
-                        fmu_dir=ROOT / "dist")
+                        fmu_dir=ROOT / "dist", cost=args.cost)
         took = time.perf_counter() - t0
         failed = [r for r in res["rows"] if r.get("status") != "ok"]
         print(res["table"])

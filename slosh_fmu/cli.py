@@ -54,6 +54,8 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--dx", type=float, default=None, help="the base point's particle spacing (m)")
     t.add_argument("--no-coupling-points", action="store_true", help="coupled scenes: no H/master points (no FMUs)")
     t.add_argument("--resume", action="store_true", help="skip the points already in the output CSV")
+    t.add_argument("--cost", default="wall", choices=("wall", "cpu"),
+                   help="the front's cost: the runs' wall time, or their CPU time (steadier on a loaded machine)")
     t.add_argument("--no-progress", action="store_true")
     sub.add_parser("list", help="list the shipped scenes")
     return p
@@ -174,7 +176,7 @@ def _tradeoff(args) -> int:
     study = make_study(args.scene, quick=args.quick, base_dx=args.dx, duration=args.duration,
                        coupling_points=not args.no_coupling_points)
     res = run_study(study, args.out, scheduler=args.scheduler, n_workers=args.workers,
-                    progress=not args.no_progress, resume=args.resume)
+                    progress=not args.no_progress, resume=args.resume, cost=args.cost)
     print(res["table"])
     failed = [r for r in res["rows"] if r.get("status") != "ok"]
     for r in failed:

@@ -21,8 +21,9 @@ family                  knob (SPEC section)
 
 Each point records its wall time and its errors against the scene's best reference
 (:func:`reference_kind`): linear potential flow where it holds (SPEC §8: case A, early
-case B, case C at 30 N / 1000 kg), otherwise the monolithic solver at the finest spacing
-of the study (whose own convergence is shown by the ``dx`` family against it).
+case B, case C at 30 N / 1000 kg), otherwise the monolithic (or prescribed-motion) solver
+at a spacing finer than every point's (:func:`reference_dx`; its own convergence is shown
+by the ``dx`` family against it).
 
 Errors, over the run's sample times (:func:`errors_against`): the slosh force ``Fx``
 (max and RMS of the difference), the left-wall elevation ``eta`` and, for coupled
@@ -35,14 +36,16 @@ acted yet). The one number the Pareto front and the recommendations use,
 and ``eta_amplitude_ratio`` (max |eta| over the run's second half, SPH over reference:
 below 1 the sloshing is damped).
 
-Recommendations (:func:`recommend`) come from the Pareto front of (wall time, error) over
-the successful points: ``accurate`` the front's lowest error; ``balanced`` the cheapest
+Recommendations (:func:`recommend`) come from the Pareto front of (cost, error) over
+the successful points (cost: the run's wall time, or its CPU time on a loaded machine):
+``accurate`` the front's lowest error; ``balanced`` the cheapest
 front point within a factor :data:`BALANCED_FACTOR` of that error; ``fast`` the cheapest
 front point within :data:`FAST_FACTOR` of it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import time as _time
@@ -250,22 +253,15 @@ def evaluate_point(point: dict) -> dict:
     JIT) and CPU time (``run_cpu_s``, the same span: steadier than wall time on a shared
     machine), success, particle count and the errors
     (:func:`errors_against`)."""
-    import numba
     scene = point_scene(point).replace(output={"snapshot_times": ()})
     duration = float(point["duration"])
     coupling = point.get("coupling", "prescribed")
-    threads = int(point.get("threads") or 1)
-    before = numba.get_num_threads()
-    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    try:
+    with numba_threads(int(point.get("threads") or 1)) as threads:
         _warm_up(scene, scene.body is not None)
         cpu0 = _time.process_time()
         run = _run(scene, duration, coupling, float(point.get("H") or 0.0), point.get("fidelity") or "sph",
                    point.get("fmu_dir") or "dist")
         run["cpu"] = _time.process_time() - cpu0
-        threads = numba.get_num_threads()
-    finally:
-        numba.set_num_threads(before)
     t = run["table"]["time"]
     if point.get("reference", "linear") == "linear":
         ref = linear_reference(scene, t, run["liquid_mass"])
@@ -279,6 +275,19 @@ def evaluate_point(point: dict) -> dict:
     if point.get("series_dir"):
         save_series(Path(point["series_dir"]) / f"point_{int(point['point_id']):03d}.npz", run["table"])
     return out
+
+
+@contextlib.contextmanager
+def numba_threads(n: int):
+    """numba's thread count set to ``n`` (at most its maximum) inside, restored after;
+    yields the count in force."""
+    import numba
+    before = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield numba.get_num_threads()
+    finally:
+        numba.set_num_threads(before)
 
 
 def _run(scene, duration: float, coupling: str, H: float, fidelity: str, fmu_dir="dist") -> dict:
@@ -469,9 +478,10 @@ def settings_text(row) -> str:
     return ", ".join(parts)
 
 
-def recommendation_table(rows, title: str = "") -> str:
-    """The Markdown table of the recommended settings with their measured cost and errors."""
-    rec = recommend(rows)
+def recommendation_table(rows, title: str = "", cost="run_wall_s") -> str:
+    """The Markdown table of the recommended settings with their measured cost and errors
+    (chosen on the front of ``cost``: run_wall_s or run_cpu_s)."""
+    rec = recommend(rows, cost)
     coupled = any(_finite(r.get("x_rms_rel")) for r in rows)
     head = ("| choice | settings | wall (s) | CPU (s) | wall / simulated s | worst RMS rel | Fx max rel | Fx RMS rel | "
             "eta max rel | eta RMS rel |")
@@ -536,7 +546,7 @@ def plot_pareto(rows, path, *, title: str = "", cost="run_wall_s", error="worst_
                         xytext=(6, 6), fontsize=8)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("wall time of the run (s)")
+    ax.set_xlabel("CPU time of the run (s, one thread)" if cost == "run_cpu_s" else "wall time of the run (s)")
     ax.set_ylabel("worst relative RMS error (Fx, eta, x, vx)")
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
@@ -560,10 +570,10 @@ def cost_estimate(point: dict) -> float:
 
 
 def fine_reference(study: Study, out: Path, *, scheduler=None, n_workers=None, progress=True) -> Path:
-    """For scenes without a linear reference: the monolithic (or prescribed) solver at the
-    study's finest dx, saved as out/reference.npz; returns its path."""
+    """For scenes without a linear reference: the monolithic (or prescribed) solver at
+    :func:`reference_dx`, saved as out/series/reference.npz; returns its path."""
     from .sweep import run_sweep
-    dx_ref = min([study.base["dx"]] + list(study.families.get("dx", [])))
+    dx_ref = reference_dx(study)
     point = dict(study.base, scene=study.scene, duration=study.duration, dx=dx_ref, family="reference",
                  label=f"reference dx={dx_ref:g}", reference="none", series_dir=str(out / "series"),
                  point_id=0, coupling="monolithic" if study.coupled else "prescribed")
@@ -574,30 +584,45 @@ def fine_reference(study: Study, out: Path, *, scheduler=None, n_workers=None, p
     return Path(rows[0]["series_file"])
 
 
+def reference_dx(study: Study) -> float:
+    """The fine reference's spacing: the study's finest dx over sqrt(2), so that every
+    point, the finest included, is measured against a finer run (the dx family then shows
+    the convergence towards it)."""
+    return min([study.base["dx"]] + list(study.families.get("dx", []))) / math.sqrt(2.0)
+
+
 def run_reference(point: dict) -> dict:
     """The fine reference run (a sweep task): its series saved, its cost returned."""
     scene = point_scene(point).replace(output={"snapshot_times": ()})
-    _warm_up(scene, scene.body is not None)
-    r = _run(scene, float(point["duration"]), point["coupling"], 0.0, "sph")
+    with numba_threads(int(point.get("threads") or 1)):
+        _warm_up(scene, scene.body is not None)
+        cpu0 = _time.process_time()
+        r = _run(scene, float(point["duration"]), point["coupling"], 0.0, "sph")
+        r["cpu"] = _time.process_time() - cpu0
     path = save_series(Path(point["series_dir"]) / "reference.npz", r["table"])
-    return dict(run_wall_s=r["wall"], success=bool(r["success"]), message=r["message"],
+    return dict(run_wall_s=r["wall"], run_cpu_s=r["cpu"], success=bool(r["success"]), message=r["message"],
                 particles=r["particles"], series_file=str(path))
 
 
+COSTS = {"wall": "run_wall_s", "cpu": "run_cpu_s"}
+
+
 def run_study(study: Study, out, *, scheduler=None, n_workers=None, progress=True, resume=False,
-              save_series_files=True, fmu_dir="dist") -> dict:
+              save_series_files=True, fmu_dir="dist", cost="wall") -> dict:
     """Run ``study`` into the folder ``out``: tradeoff.csv (every point, written by
     :func:`~slosh_fmu.sweep.run_sweep`), pareto.png, tradeoff.md (the recommendation
-    table and every point). Returns {'rows', 'csv', 'png', 'table'}."""
+    table and every point). ``cost``: what the front is drawn against, 'wall' (the run's
+    wall time) or 'cpu' (its CPU time: on a loaded shared machine the wall time of a
+    one-thread run counts the waits for a core, the CPU time does not). Returns {'rows',
+    'csv', 'png', 'table'}."""
+    check_choice("cost", cost, tuple(COSTS))
+    cost_key = COSTS[cost]
     from .sweep import run_sweep
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ref_file = None
     if study.reference == "fine":
         ref_file = fine_reference(study, out, scheduler=scheduler, n_workers=n_workers, progress=progress)
-        dx_ref = min([study.base["dx"]] + list(study.families.get("dx", [])))  # its error is 0 by construction
-        study = dataclasses.replace(study, families={**study.families, "dx": [
-            d for d in study.families.get("dx", []) if d != dx_ref]})
     pts = study_points(study, series_dir=out / "series" if save_series_files else None, reference_file=ref_file)
     if any(p["coupling"] not in ("prescribed", "monolithic") for p in pts):
         from .coupling import ensure_fmus
@@ -610,7 +635,7 @@ def run_study(study: Study, out, *, scheduler=None, n_workers=None, progress=Tru
     rows = run_sweep(evaluate_point, pts, csv_path, scheduler=scheduler, n_workers=n_workers,
                      progress=progress, columns=COLUMNS, resume=resume)
     title = f"{study.scene}: {study.duration:g} s, reference {study.reference}"
-    png = plot_pareto(rows, out / "pareto.png", title=title)
-    table = recommendation_table(rows, title=title)
+    png = plot_pareto(rows, out / "pareto.png", title=title, cost=cost_key)
+    table = recommendation_table(rows, title=f"{title}; front on {cost} time", cost=cost_key)
     (out / "tradeoff.md").write_text(table + "\n" + points_table(rows))
     return {"rows": rows, "csv": csv_path, "png": png, "table": table}
