@@ -34,7 +34,7 @@ import numba as nb
 import numpy as np
 
 from .boundaries import count_ghosts, ghost_velocity_gradient, make_ghosts
-from .kernels import dwdr, w_and_dwdr
+from .kernels import dwdr, w_and_dwdr, w_and_f
 from .neighbours import build_cells, cell_of
 
 
@@ -230,10 +230,11 @@ def tait_pressures(rho, rho0, c0, out):
 
 
 @nb.njit(cache=True)
-def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
-    """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
-    particle, in input order, as an (n, 7) array (see :func:`interactions`), and the
-    number of ghosts made.
+def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
+    """The reference path of :func:`evaluate` (the gather loops, every pair visited from
+    both sides): same arguments, same results to round-off. The liquid's right-hand side
+    at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
+    (n, 7) array (see :func:`interactions`), and the number of ghosts made.
 
     Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
     together; data gathered in cell order; the strain-rate pass if mu > 0; the
@@ -313,4 +314,384 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
         o = order[k]
         if o < n:
             out[o, :] = out_s[k, :]
+    return out, ng
+
+
+# ------------------------------------------------------------------ symmetric pair loops
+# Each pair once (Newton's third law): a cell's particles meet those later in their own
+# cell and in the half stencil E, NW, N, NE (in the cell-major slot order the own cell
+# with E, and NW..NE, are two contiguous slot ranges). Every term of the gather loops is
+# antisymmetric or symmetric in (a, b) with grad_b W_ba = -grad_a W_ab, so the pair's
+# contribution to b follows from a's with the masses swapped:
+#   momentum  f_a = -m_b T_ab g,  f_b = +m_a T_ab g  (T_ab = pressure + AV + viscous)
+#   continuity   drho_a += m_b (v_ab . g),  drho_b += m_a (v_ab . g)
+#   delta-SPH    drho_a += V_b D_ab,  drho_b -= V_a D_ab  (D_ab odd in r_ab: drho_H too)
+#   XSPH         xs_a -= W V_b v_ab,  xs_b += W V_a v_ab
+#   vel. grad.   G_a += V_b F (v_b - v_a) (x) r_ab,  G_b += V_a F (v_b - v_a) (x) r_ab
+# with g = grad_a W_ab = r_ab F. Ghost-ghost pairs are skipped; a fluid-ghost pair adds to
+# the fluid side only. The threaded version colours column blocks (each at least two cell
+# columns wide): a block writes into its own columns and the next one, so the even blocks
+# run together, then the odd ones, with no races and no per-thread copies.
+
+
+@nb.njit(cache=True, inline="always")
+def _stencil_ranges(c0, cx, cy, ncx, ncy, start):
+    """End of the own cell + E range, and the slot range of the row above (NW, N, NE)."""
+    e_end = start[c0 + 2] if cx + 1 < ncx else start[c0 + 1]
+    if cy + 1 < ncy:
+        row = (cy + 1) * ncx
+        b0 = start[row + max(cx - 1, 0)]
+        b1 = start[row + min(cx + 1, ncx - 1) + 1]
+    else:
+        b0 = 0
+        b1 = 0
+    return e_end, b0, b1
+
+
+@nb.njit(cache=True)
+def _gradient_block(xa, xb, xs, ys, vxs, vys, vol, ghost, start, kernel, h, rs2, ncx, ncy, out):
+    """Symmetric velocity-gradient pass (eq. 7) over the cells of columns [xa, xb)."""
+    for cy in range(ncy):
+        for cx in range(xa, xb):
+            c0 = cy * ncx + cx
+            if start[c0] == start[c0 + 1]:
+                continue
+            e_end, b0, b1 = _stencil_ranges(c0, cx, cy, ncx, ncy, start)
+            for i in range(start[c0], start[c0 + 1]):
+                gi = ghost[i]
+                xi = xs[i]
+                yi = ys[i]
+                vxi = vxs[i]
+                vyi = vys[i]
+                voli = vol[i]
+                gxx = 0.0
+                gxy = 0.0
+                gyx = 0.0
+                gyy = 0.0
+                for part in range(2):
+                    if part == 0:
+                        j0 = i + 1
+                        j1 = e_end
+                    else:
+                        j0 = b0
+                        j1 = b1
+                    for j in range(j0, j1):
+                        gj = ghost[j]
+                        if gi and gj:
+                            continue
+                        rx = xi - xs[j]
+                        ry = yi - ys[j]
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rs2 or r2 < 1e-24:
+                            continue
+                        wv, f = w_and_f(kernel, math.sqrt(r2), h)
+                        dvx = vxs[j] - vxi
+                        dvy = vys[j] - vyi
+                        pxx = f * rx * dvx
+                        pxy = f * rx * dvy
+                        pyx = f * ry * dvx
+                        pyy = f * ry * dvy
+                        if not gi:
+                            vj = vol[j]
+                            gxx += vj * pxx
+                            gxy += vj * pxy
+                            gyx += vj * pyx
+                            gyy += vj * pyy
+                        if not gj:
+                            out[j, 0] += voli * pxx
+                            out[j, 1] += voli * pxy
+                            out[j, 2] += voli * pyx
+                            out[j, 3] += voli * pyy
+                out[i, 0] += gxx
+                out[i, 1] += gxy
+                out[i, 2] += gyx
+                out[i, 3] += gyy
+
+
+@nb.njit(cache=True)
+def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
+                       pp, out):
+    """Symmetric interaction pass over the cells of columns [xa, xb): adds the rates
+    (fx, fy, drho, xsph_x, xsph_y, wall_fx / m, wall_fy / m) of every pair to both
+    sides. ``pr``/``prc``: p/rho^2 and its copy clamped at 0 (fluid-ghost pairs);
+    ``vol`` = m/rho; ``emu`` (n, 3): mu eps/rho^2 per slot (read only when mu > 0)."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    rs2 = rs * rs
+    viscous = mu > 0.0
+    use_av = alpha > 0.0
+    use_delta = delta > 0.0
+    dcoef = 2.0 * delta * h * c0
+    hydro = rho0 / (c0 * c0)
+    hgx = hydro * gxb
+    hgy = hydro * gyb
+    av_c = alpha * c0 * h
+    eps_h2 = 0.01 * h * h
+    for cy in range(ncy):
+        for cx in range(xa, xb):
+            cc = cy * ncx + cx
+            if start[cc] == start[cc + 1]:
+                continue
+            e_end, b0, b1 = _stencil_ranges(cc, cx, cy, ncx, ncy, start)
+            for i in range(start[cc], start[cc + 1]):
+                gi = ghost[i]
+                xi = xs[i]
+                yi = ys[i]
+                vxi = vxs[i]
+                vyi = vys[i]
+                rhoi = rhos[i]
+                pri = pr[i]
+                prci = prc[i]
+                voli = vol[i]
+                mi = ms[i]
+                exxi = 0.0
+                exyi = 0.0
+                eyyi = 0.0
+                if viscous:
+                    exxi = emu[i, 0]
+                    exyi = emu[i, 1]
+                    eyyi = emu[i, 2]
+                fx = 0.0
+                fy = 0.0
+                drho = 0.0
+                xsx = 0.0
+                xsy = 0.0
+                wfx = 0.0
+                wfy = 0.0
+                for part in range(2):
+                    if part == 0:
+                        j0 = i + 1
+                        j1 = e_end
+                    else:
+                        j0 = b0
+                        j1 = b1
+                    for j in range(j0, j1):
+                        gj = ghost[j]
+                        if gi and gj:
+                            continue
+                        rx = xi - xs[j]
+                        ry = yi - ys[j]
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rs2 or r2 < 1e-24:
+                            continue
+                        wv, f = w_and_f(kernel, math.sqrt(r2), h)
+                        gx = rx * f
+                        gy = ry * f
+                        dvx = vxi - vxs[j]
+                        dvy = vyi - vys[j]
+                        mix = gi or gj
+                        if mix:
+                            pt = prci + prc[j]
+                        else:
+                            pt = pri + pr[j]
+                        vr = dvx * rx + dvy * ry
+                        if use_av and vr < 0.0:
+                            pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
+                        # the pair's force per unit m_b on a (and per unit m_a on b, negated)
+                        px = -pt * gx
+                        py = -pt * gy
+                        if viscous:
+                            txx = exxi + emu[j, 0]
+                            txy = exyi + emu[j, 1]
+                            tyy = eyyi + emu[j, 2]
+                            px += txx * gx + txy * gy
+                            py += txy * gx + tyy * gy
+                        dr = dvx * gx + dvy * gy
+                        dd = 0.0
+                        if use_delta:
+                            dd = dcoef * (rhoi - rhos[j] - (hgx * rx + hgy * ry)) * f
+                        if not gi:
+                            mj = ms[j]
+                            vj = vol[j]
+                            fx += mj * px
+                            fy += mj * py
+                            drho += mj * dr + vj * dd
+                            wj = wv * vj
+                            xsx -= wj * dvx
+                            xsy -= wj * dvy
+                            if gj:
+                                wfx += mj * px
+                                wfy += mj * py
+                        if not gj:
+                            out[j, 0] -= mi * px
+                            out[j, 1] -= mi * py
+                            out[j, 2] += mi * dr - voli * dd
+                            wi = wv * voli
+                            out[j, 3] += wi * dvx
+                            out[j, 4] += wi * dvy
+                            if gi:
+                                out[j, 5] -= mi * px
+                                out[j, 6] -= mi * py
+                out[i, 0] += fx
+                out[i, 1] += fy
+                out[i, 2] += drho
+                out[i, 3] += xsx
+                out[i, 4] += xsy
+                out[i, 5] += wfx
+                out[i, 6] += wfy
+
+
+@nb.njit(cache=True)
+def column_blocks(start, ncx, ncy, nblocks):
+    """Boundaries (nblocks + 1) of column blocks of about equal particle counts, each at
+    least two columns wide (the colouring's condition); fewer blocks if the grid is
+    narrow. ``nblocks`` is rounded up to an even number."""
+    nb_ = nblocks + (nblocks % 2)
+    nb_ = max(min(nb_, (ncx // 2) // 2 * 2), 2)
+    counts = np.zeros(ncx, np.int64)
+    for cy in range(ncy):
+        for cx in range(ncx):
+            c = cy * ncx + cx
+            counts[cx] += start[c + 1] - start[c]
+    total = 0
+    for cx in range(ncx):
+        total += counts[cx]
+    bounds = np.empty(nb_ + 1, np.int64)
+    bounds[0] = 0
+    k = 1
+    acc = 0
+    for cx in range(ncx):
+        acc += counts[cx]
+        if k < nb_ and acc * nb_ >= k * total and cx + 1 - bounds[k - 1] >= 2 \
+                and ncx - (cx + 1) >= 2 * (nb_ - k):
+            bounds[k] = cx + 1
+            k += 1
+    while k < nb_:  # not enough particles to place a boundary: even split of the rest
+        bounds[k] = min(bounds[k - 1] + 2, ncx - 2 * (nb_ - k))
+        k += 1
+    bounds[nb_] = ncx
+    return bounds
+
+
+def _gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, out):
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    nblk = bounds.shape[0] - 1
+    for colour in range(2):
+        for b in nb.prange(nblk // 2):
+            k = 2 * b + colour
+            _gradient_block(bounds[k], bounds[k + 1], xs, ys, vxs, vys, vol, ghost, start,
+                            kernel, h, rs * rs, ncx, ncy, out)
+
+
+def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                      bounds, out):
+    nblk = bounds.shape[0] - 1
+    for colour in range(2):
+        for b in nb.prange(nblk // 2):
+            k = 2 * b + colour
+            _interaction_block(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc, vol,
+                               ms, ghost, emu, start, pp, out)
+
+
+#: column blocks of the threaded symmetric loops (half of them run at once)
+SYM_BLOCKS = 8
+gradient_sym = nb.njit(cache=True, parallel=True)(_gradient_sym)
+gradient_sym_serial = nb.njit(cache=True)(_gradient_sym)
+interactions_sym = nb.njit(cache=True, parallel=True)(_interactions_sym)
+interactions_sym_serial = nb.njit(cache=True)(_interactions_sym)
+
+
+@nb.njit(cache=True)
+def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
+    """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
+    particle, in input order, as an (n, 7) array (fx, fy, drho, xsph_x, xsph_y, wall_fx,
+    wall_fy; see :func:`interactions`), and the number of ghosts made.
+
+    Steps: Tait pressures (eq. 12); mirror ghosts (SPEC §4; the lid's only near the lid);
+    one cell sort of fluid and ghosts; data gathered in cell order with p/rho^2 and m/rho
+    once per slot; the symmetric strain-rate pass if mu > 0 (eq. 7); the symmetric
+    interaction pass (eqs. 5, 6, 11; threaded by coloured column blocks if ``parallel``);
+    rates scattered back. :func:`evaluate_gather` is the reference path.
+    """
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    n = x.shape[0]
+    p = np.empty(n)
+    tait_pressures(rho, rho0, c0, p)
+    ng = count_ghosts(x, y, length, height, rs, True)
+    gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode = make_ghosts(
+        x, y, vx, vy, rho, p, m, length, height, rs, True, noslip, gxb, gyb,
+        rho0, c0, ng)
+    nt = n + ng
+    ax_ = np.empty(nt)
+    ay_ = np.empty(nt)
+    ax_[:n] = x
+    ax_[n:] = gx
+    ay_[:n] = y
+    ay_[n:] = gy
+    order, start = build_cells(ax_, ay_, xmin, ymin, cell, ncx, ncy)
+    xs = np.empty(nt)
+    ys = np.empty(nt)
+    vxs = np.empty(nt)
+    vys = np.empty(nt)
+    rhos = np.empty(nt)
+    ms = np.empty(nt)
+    pr = np.empty(nt)
+    prc = np.empty(nt)
+    vol = np.empty(nt)
+    ghost = np.empty(nt, np.bool_)
+    for k in range(nt):
+        o = order[k]
+        xs[k] = ax_[o]
+        ys[k] = ay_[o]
+        if o < n:
+            vxs[k] = vx[o]
+            vys[k] = vy[o]
+            rk = rho[o]
+            pk = p[o]
+            mk = m[o]
+            ghost[k] = False
+        else:
+            g = o - n
+            vxs[k] = gvx[g]
+            vys[k] = gvy[g]
+            rk = grho[g]
+            pk = gp[g]
+            mk = gm[g]
+            ghost[k] = True
+        rhos[k] = rk
+        ms[k] = mk
+        inv2 = 1.0 / (rk * rk)
+        pr[k] = pk * inv2
+        prc[k] = max(pk, 0.0) * inv2
+        vol[k] = mk / rk
+    if parallel:
+        bounds = column_blocks(start, ncx, ncy, SYM_BLOCKS)
+    else:
+        bounds = np.array([0, ncx, ncx], np.int64)  # one block (the second is empty)
+    emu = np.zeros((nt if mu > 0.0 else 1, 3))
+    if mu > 0.0:
+        grad_s = np.zeros((nt, 4))
+        if parallel:
+            gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
+        else:
+            gradient_sym_serial(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
+        grad = np.empty((n, 4))
+        for k in range(nt):
+            o = order[k]
+            if o < n:
+                grad[o, :] = grad_s[k, :]
+        ggrad = np.empty((ng, 4))
+        ghost_velocity_gradient(gparent, gcode, noslip, grad[:, 0], grad[:, 1], grad[:, 2],
+                                grad[:, 3], ggrad)
+        for k in range(nt):
+            o = order[k]
+            gk = grad[o] if o < n else ggrad[o - n]
+            f = mu / (rhos[k] * rhos[k])
+            emu[k, 0] = f * (gk[0] - gk[3])
+            emu[k, 1] = f * (gk[1] + gk[2])
+            emu[k, 2] = f * (gk[3] - gk[0])
+    out_s = np.zeros((nt, 7))
+    if parallel:
+        interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                         bounds, out_s)
+    else:
+        interactions_sym_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
+                                pp, bounds, out_s)
+    out = np.empty((n, 7))
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            for c in range(5):
+                out[o, c] = out_s[k, c]
+            out[o, 5] = ms[k] * out_s[k, 5]
+            out[o, 6] = ms[k] * out_s[k, 6]
     return out, ng

@@ -87,6 +87,32 @@ def relative_acceleration(xb, yb, vx, vy, fx, fy, gx, gy, acx, acy, omega, alpha
 
 
 @nb.njit(cache=True)
+def relative_acceleration_from_rates(x, y, cmx, cmy, vx, vy, rates, gx, gy, acx, acy, omega,
+                                     alpha, ax, ay):
+    """:func:`relative_acceleration` (eq. 9) taking tank coordinates ``x, y`` (C at ``cmx,
+    cmy``) and the interaction accelerations from columns 0, 1 of the pair loops' ``rates``,
+    in one pass. With omega = alpha = 0 the transport and Coriolis terms reduce to the
+    uniform -a'_C, and the per-particle rotation terms are skipped."""
+    n = x.shape[0]
+    if omega == 0.0 and alpha == 0.0:
+        bx = gx - acx
+        by = gy - acy
+        for i in range(n):
+            ax[i] = rates[i, 0] + bx
+            ay[i] = rates[i, 1] + by
+        return
+    w2 = omega * omega
+    tw = 2.0 * omega
+    for i in range(n):
+        xb = x[i] - cmx
+        yb = y[i] - cmy
+        aex = acx - alpha * yb - w2 * xb
+        aey = acy + alpha * xb - w2 * yb
+        ax[i] = rates[i, 0] + gx - aex + tw * vy[i]
+        ay[i] = rates[i, 1] + gy - aey - tw * vx[i]
+
+
+@nb.njit(cache=True)
 def absolute_acceleration_sums(m, xb, yb, vx, vy, ax, ay, acx, acy, omega, alpha):
     """Sums over particles of m a_abs and of the moment of m a_abs about C (eqs. 8, 13-14).
 

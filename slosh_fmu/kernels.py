@@ -119,3 +119,34 @@ def w_and_dwdr(kind: int, r: float, h: float):
         return c * t3 * t * (2.0 * q + 1.0), -5.0 * q * c * t3 / h
     else:
         return w(kind, r, h), dwdr(kind, r, h)
+
+
+@nb.njit(cache=True, inline="always")
+def w_and_f(kind: int, r: float, h: float):
+    """(W, F) with F = (1/r) dW/dr, the factor of the gradient grad_a W_ab = (r_a - r_b) F
+    (SPEC §2). Written without a division by r for the Gaussian and Wendland C2 (the
+    symmetric pair loop's inner work); zero outside the support."""
+    inv_h = 1.0 / h  # loop-invariant in the pair loops: one multiplication per pair
+    q = r * inv_h
+    inv_h2 = inv_h * inv_h
+    if kind == WENDLAND_C2:
+        if q >= 2.0:
+            return 0.0, 0.0
+        t = 1.0 - 0.5 * q
+        t3 = t * t * t
+        c = _WENDLAND_NORM * inv_h2
+        return c * t3 * t * (2.0 * q + 1.0), -5.0 * c * t3 * inv_h2
+    elif kind == GAUSSIAN:
+        if q >= 3.0:
+            return 0.0, 0.0
+        e = math.exp(-q * q)
+        c = _GAUSS_NORM * inv_h2
+        return c * (e - _E9), -2.0 * c * e * inv_h2
+    else:
+        if q >= 2.0:
+            return 0.0, 0.0
+        c = _CUBIC_NORM * inv_h2
+        if q < 1.0:
+            return c * (1.0 - 1.5 * q * q * (1.0 - 0.5 * q)), c * inv_h2 * (-3.0 + 2.25 * q)
+        t = 2.0 - q
+        return c * 0.25 * t * t * t, -c * 0.75 * t * t * inv_h / r

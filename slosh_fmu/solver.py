@@ -31,10 +31,14 @@ import numpy as np
 from .eos import density
 from .errors import SimulationDiverged
 from .forces import PARALLEL_MIN_PARTICLES, PairParams, evaluate
-from .frame import Kinematics, absolute_acceleration_sums, frame_terms, relative_acceleration, to_body, to_inertial
+from .frame import (Kinematics, absolute_acceleration_sums, frame_terms, relative_acceleration_from_rates,
+                    to_body, to_inertial)
 from .boundaries import wall_guard
-from .neighbours import grid_for_tank
+from .neighbours import build_cells, grid_for_tank
 from .scene import SPHConfig
+
+#: default :attr:`SPHSolver.resort_interval` (steps)
+RESORT_INTERVAL = 10
 
 
 @dataclass
@@ -92,6 +96,95 @@ def hydrostatic_lattice(cfg: SPHConfig) -> ParticleState:
     return ParticleState(x, y, z, z.copy(), rho, m)
 
 
+# ------------------------------------------------------------------ fused step kernels
+# The per-particle work of a step outside the pair loops, one pass each (no numpy
+# temporaries): SPEC §2's half kicks and drift with the wall guard of §4, the frame terms
+# of §3 with the second half kick, the ghost-force sums of §5 and the step-size maxima.
+
+
+@nb.njit(cache=True)
+def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy,
+                       margin):
+    """Half kick (v, rho), drift with XSPH (eq. 11), the wall guard on the half-step
+    velocity, then the predicted v*, rho* at t + dt. Returns (vxh, vyh, rhoh, vxp, vyp,
+    rhop, n_guard, jx, jy, jm)."""
+    n = x.shape[0]
+    h = 0.5 * dt
+    vxh = np.empty(n)
+    vyh = np.empty(n)
+    rhoh = np.empty(n)
+    for i in range(n):
+        a = vx[i] + h * ax[i]
+        b = vy[i] + h * ay[i]
+        vxh[i] = a
+        vyh[i] = b
+        rhoh[i] = rho[i] + h * rates[i, 2]
+        x[i] += dt * (a + xsph * rates[i, 3])
+        y[i] += dt * (b + xsph * rates[i, 4])
+    n_g, jx, jy, jm = wall_guard(x, y, vxh, vyh, m, length, height, cmx, cmy, margin)
+    vxp = np.empty(n)
+    vyp = np.empty(n)
+    rhop = np.empty(n)
+    for i in range(n):
+        vxp[i] = vxh[i] + h * ax[i]
+        vyp[i] = vyh[i] + h * ay[i]
+        rhop[i] = rhoh[i] + h * rates[i, 2]
+    return vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm
+
+
+@nb.njit(cache=True)
+def _second_kick(vxh, vyh, rhoh, ax, ay, drho_col, dt):
+    n = vxh.shape[0]
+    h = 0.5 * dt
+    vx = np.empty(n)
+    vy = np.empty(n)
+    rho = np.empty(n)
+    for i in range(n):
+        vx[i] = vxh[i] + h * ax[i]
+        vy[i] = vyh[i] + h * ay[i]
+        rho[i] = rhoh[i] + h * drho_col[i, 2]
+    return vx, vy, rho
+
+
+@nb.njit(cache=True)
+def _wall_sums(x, y, rates, cmx, cmy):
+    """F'_C and M_C from the ghosts' forces (columns 5, 6 of the rates)."""
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for i in range(x.shape[0]):
+        a = rates[i, 5]
+        b = rates[i, 6]
+        fx += a
+        fy += b
+        mz += (x[i] - cmx) * b - (y[i] - cmy) * a
+    return fx, fy, mz
+
+
+@nb.njit(cache=True)
+def _max_sq(ax, ay):
+    """max over particles of ax^2 + ay^2."""
+    mx = 0.0
+    for i in range(ax.shape[0]):
+        v = ax[i] * ax[i] + ay[i] * ay[i]
+        if v > mx:
+            mx = v
+    return mx
+
+
+@nb.njit(cache=True)
+def cell_order(x, y, xmin, ymin, cell, ncx, ncy):
+    """The permutation that sorts particles by cell (cell-major, stable), and whether it
+    is the identity."""
+    order, _ = build_cells(x, y, xmin, ymin, cell, ncx, ncy)
+    same = True
+    for k in range(order.shape[0]):
+        if order[k] != k:
+            same = False
+            break
+    return order, same
+
+
 @dataclass
 class WallLoad:
     """The force and torque of the tank on the liquid, body components, about C:
@@ -137,6 +230,12 @@ class SPHSolver:
         #: threaded pair loops (numba prange) when there are enough particles to pay
         self.parallel = self.state.n >= PARALLEL_MIN_PARTICLES and nb.get_num_threads() > 1
         self.total_guard = 0
+        #: every how many steps the particles are re-sorted by cell (memory locality of
+        #: the pair loops; 0 = never). The order of the particle arrays is therefore not
+        #: fixed: every per-particle array is permuted together.
+        self.resort_interval = RESORT_INTERVAL
+        self._pp_key = None
+        self._pp = None
         n = self.state.n
         self.rates = np.zeros((n, 7))
         self.ax = np.zeros(n)
@@ -158,9 +257,18 @@ class SPHSolver:
                           c.artificial_viscosity, c.delta_sph, gxb, gyb, g.xmin, g.ymin,
                           g.cell, g.ncx, g.ncy)
 
+    def _pair_tuple(self, phi: float) -> tuple:
+        """:meth:`pair_params` as the plain tuple the numba loops take, kept while phi
+        (hence gravity's body components) and the config object are unchanged."""
+        key = (phi, id(self.cfg))
+        if self._pp_key != key:
+            self._pp = tuple(self.pair_params(phi))
+            self._pp_key = key
+        return self._pp
+
     def _rates_at(self, x, y, vx, vy, rho, phi):
         out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                           self.cfg.noslip, tuple(self.pair_params(phi)), self.parallel)
+                           self.cfg.noslip, self._pair_tuple(phi), self.parallel)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)
@@ -168,10 +276,20 @@ class SPHSolver:
     def _frame(self, kin: Kinematics, vx, vy):
         gx, gy, acx, acy, om, al = frame_terms(kin, self.cfg.gravity)
         s = self.state
-        relative_acceleration(s.x - self.cfg.cm_x, s.y - self.cfg.cm_y, vx, vy,
-                              self.rates[:, 0], self.rates[:, 1], gx, gy, acx, acy, om, al,
-                              self.ax, self.ay)
+        relative_acceleration_from_rates(s.x, s.y, self.cfg.cm_x, self.cfg.cm_y, vx, vy, self.rates,
+                                         gx, gy, acx, acy, om, al, self.ax, self.ay)
         self.kin = kin
+
+    def _resort(self, order, extra):
+        """Permute every per-particle array by ``order`` (cell-major sort); ``extra`` are
+        the step's own arrays, returned permuted."""
+        s = self.state
+        for name in ("x", "y", "vx", "vy", "rho", "m"):
+            setattr(s, name, getattr(s, name)[order])
+        self.ax = self.ax[order]
+        self.ay = self.ay[order]
+        self.rates = self.rates[order]
+        return tuple(a[order] for a in extra)
 
     # -- time stepping -------------------------------------------------------------------
     def stable_dt(self) -> float:
@@ -181,8 +299,8 @@ class SPHSolver:
         if c.dt > 0.0:
             return c.dt
         s = self.state
-        vmax = math.sqrt(float(np.max(s.vx * s.vx + s.vy * s.vy)))
-        amax = math.sqrt(float(np.max(self.ax * self.ax + self.ay * self.ay)))
+        vmax = math.sqrt(_max_sq(s.vx, s.vy))
+        amax = math.sqrt(_max_sq(self.ax, self.ay))
         dt = c.cfl * c.h / (c.c0 + vmax)
         if amax > 0.0:
             dt = min(dt, c.force_factor * math.sqrt(c.h / amax))
@@ -194,19 +312,18 @@ class SPHSolver:
         """First half of a step: kick, drift, guard, interaction forces at t + dt.
         Returns the ghost-summed load at t + dt (body components)."""
         s, r, c = self.state, self.rates, self.cfg
-        h = 0.5 * dt
-        vxh = s.vx + h * self.ax
-        vyh = s.vy + h * self.ay
-        rhoh = s.rho + h * r[:, 2]
-        s.x += dt * (vxh + c.xsph * r[:, 3])
-        s.y += dt * (vyh + c.xsph * r[:, 4])
         margin = 1e-6 * c.dx
-        n_g, jx, jy, jm = wall_guard(s.x, s.y, vxh, vyh, s.m, c.length, c.height, c.cm_x, c.cm_y, margin)
+        vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
+            s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay, r, s.m, dt, c.xsph, c.length, c.height,
+            c.cm_x, c.cm_y, margin)
         self.info = StepInfo(dt=dt, n_guard=n_g, guard_jx=jx, guard_jy=jy, guard_jm=jm)
         self.total_guard += n_g
-        vxp = vxh + h * self.ax
-        vyp = vyh + h * self.ay
-        rhop = rhoh + h * r[:, 2]
+        k = self.resort_interval
+        if k > 0 and self.step_count % k == 0:
+            g = self.grid
+            order, same = cell_order(s.x, s.y, g.xmin, g.ymin, g.cell, g.ncx, g.ncy)
+            if not same:
+                vxh, vyh, rhoh, vxp, vyp, rhop = self._resort(order, (vxh, vyh, rhoh, vxp, vyp, rhop))
         self._vh = (vxh, vyh, rhoh)
         self._rates_at(s.x, s.y, vxp, vyp, rhop, phi_next)
         self.info.dt = dt
@@ -218,11 +335,8 @@ class SPHSolver:
         vxh, vyh, rhoh = self._vh
         vxp, vyp = self._eval_v
         self._frame(kin_next, vxp, vyp)
-        h = 0.5 * dt
         s = self.state
-        s.vx = vxh + h * self.ax
-        s.vy = vyh + h * self.ay
-        s.rho = rhoh + h * self.rates[:, 2]
+        s.vx, s.vy, s.rho = _second_kick(vxh, vyh, rhoh, self.ax, self.ay, self.rates, dt)
         self.time += dt
         self.step_count += 1
         self._vh = None
@@ -273,10 +387,8 @@ class SPHSolver:
     # -- loads and diagnostics -------------------------------------------------------------
     def wall_load(self) -> WallLoad:
         """F'_C and M_C summed from the ghosts' forces on the fluid (SPEC §5 check)."""
-        s, r = self.state, self.rates
-        fx = float(np.sum(r[:, 5]))
-        fy = float(np.sum(r[:, 6]))
-        mz = float(np.sum((s.x - self.cfg.cm_x) * r[:, 6] - (s.y - self.cfg.cm_y) * r[:, 5]))
+        s = self.state
+        fx, fy, mz = _wall_sums(s.x, s.y, self.rates, self.cfg.cm_x, self.cfg.cm_y)
         return WallLoad(fx, fy, mz)
 
     def dalembert_load(self) -> WallLoad:
@@ -374,7 +486,7 @@ class SPHSolver:
     # -- state for rollback ----------------------------------------------------------------
     def snapshot(self) -> dict:
         """Everything needed to resume bit-identically (arrays copied)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel")})
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel", "_pp", "_pp_key")})
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""

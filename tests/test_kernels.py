@@ -55,3 +55,15 @@ def test_gaussian_matches_the_papers_formula_inside():
 def test_unknown_kernel_lists_the_valid_names():
     with pytest.raises(ParameterError, match="kernel = 'quintic'.*gaussian"):
         kernels.kernel_info("quintic")
+
+
+@pytest.mark.parametrize("name", list(kernels.KERNELS))
+def test_w_and_f_is_w_and_dwdr_over_r(name):
+    # the symmetric loop's division-free form against w and dwdr (round-off)
+    info = kernels.KERNELS[name]
+    h = 0.013
+    for q in np.linspace(0.01, info.support + 0.2, 61):
+        r = q * h
+        wv, f = kernels.w_and_f(info.id, r, h)
+        assert wv == pytest.approx(kernels.w(info.id, r, h), rel=1e-13, abs=1e-300)
+        assert f == pytest.approx(kernels.dwdr(info.id, r, h) / r, rel=1e-13, abs=1e-300)

@@ -182,3 +182,115 @@ def test_hydrostatic_lattice_fits_the_depth_exactly():
     # cell centres: the top row sits half a spacing below the still level
     assert st.y.max() + 0.5 * cfg.dx_y == pytest.approx(0.192, rel=1e-12)
     assert np.sum(st.m / st.rho) == pytest.approx(0.96 * 0.192, rel=1e-12)
+
+
+# -- the symmetric pair loops against the gather loops (independent code path) -------------
+def _scrambled_state(kernel, viscosity=0.5, av=0.05, delta=0.1, seed=1):
+    """A perturbed, moving, compressed liquid touching all four walls (lid ghosts too)."""
+    from slosh_fmu import forces  # noqa: F401
+    tank = Tank(0.5, 0.16, cm_x=0.2, cm_y=0.1)
+    cfg = sph_config(tank, Liquid(0.13, viscosity=viscosity),
+                     SPHSettings.from_dict({"dx": 0.01, "kernel": kernel, "artificial_viscosity": av,
+                                            "delta_sph": delta}), max_accel=2.0)
+    s = SPHSolver(cfg)
+    rng = np.random.default_rng(seed)
+    st = s.state
+    n = st.n
+    x = np.clip(st.x + rng.uniform(-0.3, 0.3, n) * cfg.dx, 1e-4, tank.length - 1e-4)
+    y = np.clip(st.y + 0.025 + rng.uniform(-0.3, 0.3, n) * cfg.dx, 1e-4, tank.height - 1e-4)
+    vx, vy = 0.1 * rng.normal(size=n), 0.1 * rng.normal(size=n)
+    rho = st.rho * (1 + 1e-3 * rng.normal(size=n))
+    return s, (x, y, vx, vy, rho, st.m, cfg.length, cfg.height)
+
+
+@pytest.mark.parametrize("kernel", ["wendland-c2", "gaussian", "cubic-spline"])
+@pytest.mark.parametrize("noslip", [False, True])
+def test_symmetric_pair_loop_equals_the_gather_loop(kernel, noslip):
+    # Same sums in another order (each pair once, Newton's third law): every rate of every
+    # particle, with AV, delta-SPH, viscosity (strain-rate pass) and XSPH, agrees to
+    # round-off: 1e-12 of each column's largest value (measured ~1e-15), serial and
+    # threaded (coloured column blocks).
+    from slosh_fmu import forces
+    s, args = _scrambled_state(kernel)
+    pp = tuple(s.pair_params(0.1))
+    ref, ng_ref = forces.evaluate_gather(*args, noslip, pp, False)
+    assert np.any(args[1] > s.cfg.height - s.cfg.support_radius)  # lid ghosts exercised
+    scale = np.max(np.abs(ref), axis=0)
+    assert np.all(scale > 0)
+    for parallel in (False, True):
+        out, ng = forces.evaluate(*args, noslip, pp, parallel)
+        assert ng == ng_ref
+        assert np.max(np.abs(out - ref) / scale) < 1e-12
+
+
+def test_symmetric_pair_loop_without_optional_terms():
+    # the paper preset's path (no AV, no delta-SPH, inviscid) against the gather loop
+    from slosh_fmu import forces
+    s, args = _scrambled_state("wendland-c2", viscosity=0.0, av=0.0, delta=0.0, seed=2)
+    pp = tuple(s.pair_params(-0.3))
+    ref, _ = forces.evaluate_gather(*args, False, pp, False)
+    out, _ = forces.evaluate(*args, False, pp, False)
+    assert np.max(np.abs(out - ref) / np.max(np.abs(ref), axis=0)) < 1e-12
+
+
+def test_column_blocks_colouring():
+    # every block at least two columns wide, blocks cover the grid in order: the even
+    # blocks (and the odd ones) then never write into the same columns
+    from slosh_fmu.forces import column_blocks
+    rng = np.random.default_rng(0)
+    for ncx in (4, 5, 9, 40):
+        ncy = 7
+        counts = rng.integers(0, 5, ncx * ncy)
+        counts[: ncx * ncy // 2] = 0  # empty half: boundaries still valid
+        start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        for nblocks in (2, 4, 8):
+            b = column_blocks(start, ncx, ncy, nblocks)
+            assert b[0] == 0 and b[-1] == ncx and (len(b) - 1) % 2 == 0
+            assert np.all(np.diff(b) >= 2)
+
+
+def test_resorting_by_cell_keeps_the_physics():
+    # Re-sorting the particle arrays by cell changes only the order of the sums: a run
+    # re-sorted every step and one never re-sorted give the same loads and the same
+    # set of particles to round-off after 30 steps of a moving, rotating tank.
+    runs = []
+    for interval in (1, 0):
+        s, kin = _moving_solver(artificial_viscosity=0.05)
+        s.resort_interval = interval
+        for _ in range(30):
+            dt = 2e-4
+            s.step(dt, kin(s.time + dt))
+        runs.append(s)
+    a, b = runs
+    assert not np.array_equal(a.state.x, b.state.x)  # the order did change
+    scale = a.liquid_mass() * G
+    for la, lb in ((a.dalembert_load(), b.dalembert_load()), (a.wall_load(), b.wall_load())):
+        assert la.fx == pytest.approx(lb.fx, abs=1e-9 * scale)
+        assert la.fy == pytest.approx(lb.fy, abs=1e-9 * scale)
+        assert la.mz == pytest.approx(lb.mz, abs=1e-9 * scale)
+    # the same particles: sort both states by (m, x, y) and compare
+    ka = np.lexsort((a.state.y, a.state.x))
+    kb = np.lexsort((b.state.y, b.state.x))
+    for name in ("x", "y", "vx", "vy", "rho"):
+        np.testing.assert_allclose(getattr(a.state, name)[ka], getattr(b.state, name)[kb],
+                                   rtol=1e-9, atol=1e-12)
+    # and every per-particle array moved with its particle: a's frame accelerations are
+    # those of b's particles
+    np.testing.assert_allclose(a.ax[ka], b.ax[kb], rtol=1e-7, atol=1e-9)
+
+
+@pytest.mark.parametrize("omega, alpha", [(0.0, 0.0), (0.7, 0.0), (0.0, -1.3), (0.4, 2.0)])
+def test_fused_frame_terms_equal_eq_9(omega, alpha):
+    # the solver's one-pass frame terms (with the no-rotation shortcut) against eq. 9 as
+    # frame.relative_acceleration writes it (round-off)
+    from slosh_fmu.frame import relative_acceleration, relative_acceleration_from_rates
+    rng = np.random.default_rng(3)
+    n = 50
+    x, y, vx, vy = rng.uniform(0, 1, n), rng.uniform(0, 1, n), rng.normal(size=n), rng.normal(size=n)
+    rates = rng.normal(size=(n, 7))
+    a1, b1, a2, b2 = (np.empty(n) for _ in range(4))
+    args = (0.3, -9.7, 0.4, -0.2, omega, alpha)
+    relative_acceleration(x - 0.45, y - 0.3, vx, vy, rates[:, 0].copy(), rates[:, 1].copy(), *args, a1, b1)
+    relative_acceleration_from_rates(x, y, 0.45, 0.3, vx, vy, rates, *args, a2, b2)
+    np.testing.assert_allclose(a2, a1, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(b2, b1, rtol=0, atol=1e-13)
