@@ -209,6 +209,19 @@ def read_rows(path) -> list[dict]:
         return [{k: parse_value(v) for k, v in r.items()} for r in csv.DictReader(f)]
 
 
+def write_rows(path, rows, columns=None) -> Path:
+    """Write ``rows`` (dicts) as a sweep CSV at once: ``columns`` first, then every other
+    key in order of appearance, the engine's columns last (atomically, via a .tmp file)."""
+    path = Path(path)
+    w = _IncrementalCSV(path, columns, resume=False)
+    for r in rows:
+        w.rows.append(r)
+        w.header = w._columns_for(r)
+    if w.header is not None:
+        w._rewrite()
+    return path
+
+
 class _IncrementalCSV:
     """A CSV that grows one row at a time: header once, each row flushed and fsynced; a
     new column rewrites the file whole with the wider header."""
@@ -270,4 +283,4 @@ def _cells(row: dict, header) -> dict:
     return {k: ("" if row.get(k) is None else row.get(k)) for k in header}
 
 
-__all__ = ["run_sweep", "run_point", "read_rows", "format_error", "parse_value"]
+__all__ = ["run_sweep", "run_point", "read_rows", "write_rows", "format_error", "parse_value"]

@@ -30,8 +30,12 @@ Errors, over the run's sample times (:func:`errors_against`): the slosh force ``
 scenes, the tank's displacement ``x`` and velocity ``vx``; each also relative to the
 reference's largest magnitude (``*_rel``), over the samples after t = 0 (the row at t = 0
 is the state before the first force evaluation, when the prescribed acceleration has not
-acted yet). The one number the Pareto front and the recommendations use,
-``worst_rms_rel``, is the largest of the relative RMS errors (the worst quantity). Two more columns say what the noise-removing knobs do: ``force_noise_rel``
+acted yet). The force is also compared averaged over the liquid's lowest acoustic period
+(``Fxa_*``): a step in the tank's acceleration rings that mode, which incompressible
+linear theory lacks (as tests/test_paper_cases.py compares it). The one number the Pareto
+front and the recommendations use, ``worst_rms_rel``, is the largest relative RMS error
+of Fxa, eta, x and vx (the worst quantity). Two more columns say what the
+noise-removing knobs do: ``force_noise_rel``
 (RMS of the force minus its local cubic fit over T1/8, over max |F_ref|: pressure noise)
 and ``eta_amplitude_ratio`` (max |eta| over the run's second half, SPH over reference:
 below 1 the sloshing is damped).
@@ -271,7 +275,9 @@ def evaluate_point(point: dict) -> dict:
                particles=run["particles"], steps=run["steps"], c0=run["c0"],
                sim_s=float(t[-1]) if len(t) else 0.0, threads=threads)
     out["realtime_factor"] = out["run_wall_s"] / max(out["sim_s"], 1e-12)
-    out.update(errors_against(ref, run["table"], scene, complete=out["success"] and out["sim_s"] >= duration - 1e-9))
+    out["liquid_mass"] = run["liquid_mass"]
+    out.update(errors_against(ref, run["table"], scene, c0=run["c0"],
+                              complete=out["success"] and out["sim_s"] >= duration - 1e-9))
     if point.get("series_dir"):
         save_series(Path(point["series_dir"]) / f"point_{int(point['point_id']):03d}.npz", run["table"])
     return out
@@ -375,39 +381,57 @@ def load_series(path, t) -> dict:
 
 
 # --------------------------------------------------------------------------- errors
-def errors_against(ref: dict, table, scene, *, complete: bool = True) -> dict:
+def errors_against(ref: dict, table, scene, *, complete: bool = True, c0: float | None = None) -> dict:
     """Errors of a run's ``table`` against ``ref`` (dict of arrays at the same times).
 
     For q in Fx (slosh_Fx), eta (eta_left) and, if both have them, x and vx:
     ``q_max`` = max |q - q_ref|, ``q_rms`` = RMS(q - q_ref) over the samples, and
     ``q_max_rel``, ``q_rms_rel`` the same over max |q_ref|; samples after t = 0 only.
-    ``worst_rms_rel`` = the largest ``*_rms_rel`` (inf if the run did not complete). Also ``force_noise_rel`` and
-    ``eta_amplitude_ratio`` (module docstring)."""
+    ``Fxa_*``: the force errors of both signals averaged over the liquid's lowest acoustic
+    period (:func:`acoustic_period`, at the run's ``c0``), as tests/test_paper_cases.py
+    compares them: a step of the tank's acceleration rings that mode, which
+    incompressible linear theory lacks. ``worst_rms_rel`` = the largest of ``Fxa_rms_rel``
+    (``Fx_rms_rel`` without ``c0``), ``eta_rms_rel`` and, for coupled scenes,
+    ``x_rms_rel`` and ``vx_rms_rel`` (inf if the run did not complete). Also
+    ``force_noise_rel`` and ``eta_amplitude_ratio`` (module docstring)."""
     n = min(len(table), len(ref["time"]))
     ref = {k: np.asarray(v)[1:n] for k, v in ref.items()}
     table = table[1:n]
     n -= 1
+    series = {name: (np.asarray(table[col], dtype=float), np.asarray(ref[col], dtype=float))
+              for name, col in (("Fx", "slosh_Fx"), ("eta", "eta_left"), ("x", "x"), ("vx", "vx"))
+              if col in ref and col in table.dtype.names}
+    if c0 and n > 2:
+        dt = float(np.median(np.diff(table["time"])))
+        w = max(int(round(acoustic_period(scene, c0) / dt)), 1)
+        a, b = (np.convolve(v, np.ones(w) / w, mode="valid") for v in series["Fx"])
+        series["Fxa"] = (a, b) if len(a) else series["Fx"]
     out = {}
     worst = 0.0
-    for name, col in (("Fx", "slosh_Fx"), ("eta", "eta_left"), ("x", "x"), ("vx", "vx")):
-        if col not in ref or col not in table.dtype.names:
-            continue
-        a, b = np.asarray(table[col][:n], dtype=float), np.asarray(ref[col][:n], dtype=float)
+    for name, (a, b) in series.items():
         d = a - b
         scale = float(np.max(np.abs(b))) or 1.0
         out[f"{name}_max"] = float(np.max(np.abs(d)))
         out[f"{name}_rms"] = float(np.sqrt(np.mean(d * d)))
         out[f"{name}_max_rel"] = out[f"{name}_max"] / scale
         out[f"{name}_rms_rel"] = out[f"{name}_rms"] / scale
-        worst = max(worst, out[f"{name}_rms_rel"])
+        if name != ("Fx" if "Fxa" in series else "Fxa"):
+            worst = max(worst, out[f"{name}_rms_rel"])
     out["worst_rms_rel"] = worst if complete and math.isfinite(worst) else math.inf
-    out["force_noise_rel"] = force_noise(table["time"][:n], table["slosh_Fx"][:n], scene) / (
-        float(np.max(np.abs(ref["slosh_Fx"][:n]))) or 1.0)
+    out["force_noise_rel"] = force_noise(table["time"], table["slosh_Fx"], scene) / (
+        float(np.max(np.abs(ref["slosh_Fx"]))) or 1.0)
     half = slice(n // 2, n)
     ref_amp = float(np.max(np.abs(ref["eta_left"][half]))) if n > 1 else 0.0
     out["eta_amplitude_ratio"] = (float(np.max(np.abs(table["eta_left"][half]))) / ref_amp
                                   if ref_amp > 0 else math.nan)
     return out
+
+
+def acoustic_period(scene, c0: float) -> float:
+    """The liquid's lowest acoustic period 1 / (c0 sqrt(1/(2L)^2 + 1/(4d)^2)) (s): the
+    closed-wall, free-surface rectangle's first mode (as tests/test_paper_cases.py)."""
+    L, d = scene.tank.length, scene.liquid.fill_depth
+    return 1.0 / (c0 * math.hypot(1.0 / (2.0 * L), 1.0 / (4.0 * d)))
 
 
 def force_noise(t, f, scene) -> float:
@@ -484,8 +508,8 @@ def recommendation_table(rows, title: str = "", cost="run_wall_s") -> str:
     rec = recommend(rows, cost)
     coupled = any(_finite(r.get("x_rms_rel")) for r in rows)
     head = ("| choice | settings | wall (s) | CPU (s) | wall / simulated s | worst RMS rel | Fx max rel | Fx RMS rel | "
-            "eta max rel | eta RMS rel |")
-    sep = "|---|---|---|---|---|---|---|---|---|---|"
+            "Fx acoustic-mean RMS rel | eta max rel | eta RMS rel |")
+    sep = "|---|---|---|---|---|---|---|---|---|---|---|"
     if coupled:
         head += " x RMS rel | vx RMS rel |"
         sep += "---|---|"
@@ -497,18 +521,22 @@ def recommendation_table(rows, title: str = "", cost="run_wall_s") -> str:
         cpu = f"{float(r['run_cpu_s']):.1f}" if _finite(r.get("run_cpu_s")) else "–"
         line = (f"| {name} | {settings_text(r)} | {float(r['run_wall_s']):.1f} | {cpu} | {float(r['realtime_factor']):.2f} | "
                 f"{float(r['worst_rms_rel']):.3f} | {float(r['Fx_max_rel']):.3f} | {float(r['Fx_rms_rel']):.3f} | "
-                f"{float(r['eta_max_rel']):.3f} | {float(r['eta_rms_rel']):.3f} |")
+                f"{_fmt(r.get('Fxa_rms_rel'))} | {float(r['eta_max_rel']):.3f} | {float(r['eta_rms_rel']):.3f} |")
         if coupled:
             line += f" {float(r['x_rms_rel']):.2e} | {float(r['vx_rms_rel']):.2e} |"
         lines.append(line)
     return "\n".join(lines) + "\n"
 
 
+def _fmt(v, fmt=".3f") -> str:
+    return format(float(v), fmt) if _finite(v) else "–"
+
+
 def points_table(rows) -> str:
     """Every point as a Markdown table row (family, label, cost, errors, noise, damping)."""
-    lines = ["| id | family | point | wall (s) | CPU (s) | worst RMS rel | Fx max rel | Fx RMS rel | eta RMS rel | x RMS rel | "
-             "noise rel | eta amp ratio | status |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| id | family | point | wall (s) | CPU (s) | worst RMS rel | Fx max rel | Fx RMS rel | Fxa RMS rel | "
+             "eta RMS rel | x RMS rel | vx RMS rel | noise rel | eta amp ratio | status |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         def f(k, fmt=".3f"):
             return format(float(r[k]), fmt) if _finite(r.get(k)) else "–"
@@ -516,7 +544,8 @@ def points_table(rows) -> str:
         if status == "ok" and r.get("success") not in (True, "True", 1):
             status = "blew up"
         lines.append(f"| {r['point_id']} | {r['family']} | {r['label']} | {f('run_wall_s', '.1f')} | {f('run_cpu_s', '.1f')} | {f('worst_rms_rel')} | "
-                     f"{f('Fx_max_rel')} | {f('Fx_rms_rel')} | {f('eta_rms_rel')} | {f('x_rms_rel', '.2e')} | "
+                     f"{f('Fx_max_rel')} | {f('Fx_rms_rel')} | {f('Fxa_rms_rel')} | {f('eta_rms_rel')} | "
+                     f"{f('x_rms_rel', '.2e')} | {f('vx_rms_rel', '.2e')} | "
                      f"{f('force_noise_rel')} | {f('eta_amplitude_ratio', '.2f')} | {status} |")
     return "\n".join(lines) + "\n"
 
@@ -569,6 +598,44 @@ def cost_estimate(point: dict) -> float:
 
 
 
+def rescore(rows) -> list[dict]:
+    """The rows with their errors recomputed from each point's saved series (series_dir)
+    with the current :func:`errors_against`, so that a resumed study, whose points may
+    have been measured by an earlier version, is scored one way."""
+    for r in rows:
+        f = Path(r.get("series_dir") or "") / f"point_{int(r['point_id']):03d}.npz"
+        if r.get("status") != "ok" or not r.get("series_dir") or not f.exists():
+            continue
+        scene = point_scene(r)
+        with np.load(f) as z:
+            cols = {k: z[k] for k in z.files}
+        table = np.zeros(len(cols["time"]), dtype=[(k, "f8") for k in cols])
+        for k, v in cols.items():
+            table[k] = v
+        if r.get("reference", "linear") == "linear":
+            mass = r.get("liquid_mass") or lattice_mass(scene)
+            r["liquid_mass"] = mass
+            ref = linear_reference(scene, cols["time"], mass)
+        else:
+            ref = load_series(r["reference_file"], cols["time"])
+        complete = r.get("success") in (True, "True", 1) and float(r["sim_s"]) >= float(r["duration"]) - 1e-9
+        r.update(errors_against(ref, table, scene, c0=r.get("c0"), complete=complete))
+    return rows
+
+
+def lattice_mass(scene) -> float:
+    """The SPH liquid's mass (kg/m) on the scene's lattice (what the linear reference uses)."""
+    if scene.body is not None:
+        from .monolithic import MonolithicSolver
+        return MonolithicSolver.from_scene(scene).liquid.liquid_mass()
+    from .scene import sph_config
+    from .simulate import motion_from_scene
+    from .solver import SPHSolver
+    motion = motion_from_scene(scene)
+    cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
+    return SPHSolver(cfg, kinematics=motion.kinematics(0.0)).liquid_mass()
+
+
 def fine_reference(study: Study, out: Path, *, scheduler=None, n_workers=None, progress=True) -> Path:
     """For scenes without a linear reference: the monolithic (or prescribed) solver at
     :func:`reference_dx`, saved as out/series/reference.npz; returns its path."""
@@ -610,14 +677,15 @@ COSTS = {"wall": "run_wall_s", "cpu": "run_cpu_s"}
 def run_study(study: Study, out, *, scheduler=None, n_workers=None, progress=True, resume=False,
               save_series_files=True, fmu_dir="dist", cost="wall") -> dict:
     """Run ``study`` into the folder ``out``: tradeoff.csv (every point, written by
-    :func:`~slosh_fmu.sweep.run_sweep`), pareto.png, tradeoff.md (the recommendation
+    :func:`~slosh_fmu.sweep.run_sweep` as they finish, then rewritten once with the errors
+    recomputed from the saved series, :func:`rescore`), pareto.png, tradeoff.md (the recommendation
     table and every point). ``cost``: what the front is drawn against, 'wall' (the run's
     wall time) or 'cpu' (its CPU time: on a loaded shared machine the wall time of a
     one-thread run counts the waits for a core, the CPU time does not). Returns {'rows',
     'csv', 'png', 'table'}."""
     check_choice("cost", cost, tuple(COSTS))
     cost_key = COSTS[cost]
-    from .sweep import run_sweep
+    from .sweep import run_sweep, write_rows
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ref_file = None
@@ -634,6 +702,8 @@ def run_study(study: Study, out, *, scheduler=None, n_workers=None, progress=Tru
     pts.sort(key=cost_estimate, reverse=True)  # the longest first: the workers finish together
     rows = run_sweep(evaluate_point, pts, csv_path, scheduler=scheduler, n_workers=n_workers,
                      progress=progress, columns=COLUMNS, resume=resume)
+    rows = rescore(rows)
+    write_rows(csv_path, rows, COLUMNS)
     title = f"{study.scene}: {study.duration:g} s, reference {study.reference}"
     png = plot_pareto(rows, out / "pareto.png", title=title, cost=cost_key)
     table = recommendation_table(rows, title=f"{title}; front on {cost} time", cost=cost_key)

@@ -65,8 +65,27 @@ def test_errors_of_a_known_offset_and_scale():
     assert e["eta_rms"] == pytest.approx(0.1 * np.sqrt(np.mean(eta_ref[1:] ** 2)), rel=1e-12)
     assert e["eta_amplitude_ratio"] == pytest.approx(0.9, rel=1e-9)
     assert e["worst_rms_rel"] == max(e["Fx_rms_rel"], e["eta_rms_rel"])
-    assert "x_rms" not in e
+    assert "x_rms" not in e and "Fxa_rms" not in e
+    # with c0 the force is also compared over the acoustic period: a constant offset stays
+    # whole, and the acoustic-mean error replaces the raw one in the worst error
+    ea = tradeoff.errors_against(ref, tab, scene, c0=31.3)
+    assert ea["Fxa_max"] == pytest.approx(1.0, rel=1e-9)
+    assert ea["worst_rms_rel"] == max(ea["Fxa_rms_rel"], ea["eta_rms_rel"])
     assert tradeoff.errors_against(ref, tab, scene, complete=False)["worst_rms_rel"] == math.inf
+
+
+def test_acoustic_mean_removes_the_ringing_of_the_lowest_acoustic_mode():
+    scene = load_scene("paper-a")
+    c0 = 31.3
+    period = tradeoff.acoustic_period(scene, c0)
+    assert period == pytest.approx(1 / (c0 * np.hypot(1 / 4.0, 1 / 4.0)), rel=1e-12)
+    t = np.arange(0.0, 2.0, 0.001)
+    f_ref = 20.0 * np.sin(3.0 * t)
+    ring = 5.0 * np.sin(2 * np.pi * t / period)
+    ref = {"time": t, "slosh_Fx": f_ref, "eta_left": 0.002 * np.sin(3.0 * t)}
+    e = tradeoff.errors_against(ref, _table(t, f_ref + ring, ref["eta_left"]), scene, c0=c0)
+    assert e["Fx_rms_rel"] == pytest.approx(5.0 / np.sqrt(2) / 20.0, rel=0.02)
+    assert e["Fxa_rms_rel"] < 0.05 * e["Fx_rms_rel"]  # the ringing averages out
 
 
 def test_force_noise_measures_what_is_faster_than_sloshing():
@@ -117,7 +136,7 @@ def test_quick_study_end_to_end_and_converges_in_dx(tmp_path, capsys):
     assert float(coarse["dx"]) == pytest.approx(2 * float(base["dx"]))
     # against linear theory (case A is linear: s0/L = 1e-3): halving dx must reduce the
     # wall-elevation error and the force error
-    for key in ("eta_rms_rel", "Fx_rms_rel", "worst_rms_rel"):
+    for key in ("eta_rms_rel", "Fx_rms_rel", "Fxa_rms_rel", "worst_rms_rel"):
         assert float(base[key]) < float(coarse[key]), key
     # and the coarse point is still a sloshing answer, not noise: eta within 50 % RMS
     assert float(base["eta_rms_rel"]) < 0.5
