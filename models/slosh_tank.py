@@ -232,6 +232,8 @@ class SloshTank(Fmi2Slave):
         if outcome.retries:
             self.log(f"step from t = {t!r} needed the SPH step halved {outcome.retries} "
                      "time(s)", Fmi2Status.warning)
+        if outcome.message:          # a successful step's news (fidelity auto's switch)
+            self.log(outcome.message, Fmi2Status.ok)
         return True
 
     def _raising(self):

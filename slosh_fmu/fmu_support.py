@@ -14,8 +14,9 @@
    descriptions and ModelStructure from them.
 3. **The models behind the slaves**, FMI-free so they test without an FMU: the slosh
    model contract (:class:`SloshModel`; ``advance``, ``outputs``, ``get_state``,
-   ``set_state``), the registry :data:`FIDELITIES` (today only ``'sph'``,
-   :class:`SPHSloshModel`) and :class:`RigidTankModel`.
+   ``set_state``), the registry :data:`FIDELITIES` (``'sph'``, :class:`SPHSloshModel`;
+   ``'frozen'``, ``'linear'``, ``'auto'`` in :mod:`slosh_fmu.fidelity`) and
+   :class:`RigidTankModel`.
 
 Only the standard library, numba and the package's ``errors`` are imported at the top of
 this module, so that a slave can install the cache locator before any kernel module of the
@@ -306,7 +307,13 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("delta_sph", 0.1, None, "delta-SPH density diffusion (paper 0)"),
     _p("wall", "free-slip", None, "wall condition: free-slip or no-slip", "String"),
     _p("density_error_limit", 0.2, None, "blow-up check on max |rho/rho0 - 1|"),
-    _p("fidelity", "sph", None, "liquid model: sph", "String"),
+    _p("fidelity", "sph", None, "liquid model: sph (SPH), linear (modal EMM, translation and "
+       "pitch), frozen (rigid liquid) or auto (linear, switching to sph when the liquid "
+       "leaves the linear regime)", "String"),
+    _p("n_modes", 10, None, "antisymmetric sloshing modes of fidelity linear and auto",
+       "Integer"),
+    _p("auto_wall_fraction", 0.1, None, "auto: switch to sph when |eta| at a wall exceeds "
+       "this fraction of min(fill_depth, tank_height - fill_depth)"),
     _p("max_retries", 3, None, "retries of a failed step with the SPH step halved each time",
        "Integer"),
     _p("num_threads", 1, None, "numba threads while the FMU computes (0: numba's setting)",
@@ -407,6 +414,12 @@ class SloshModel(Protocol):
     every output name of :data:`SLOSH_TANK_VARIABLES` to its value at the model's time.
     ``get_state()`` returns an object that ``set_state`` restores bit-identically (any
     number of times).
+
+    No direct feedthrough: the outputs after ``advance(t, H, kin)`` are those at t + H
+    with the kinematics ``held(kin, H)`` (the inputs of the step's start); setting inputs
+    without a step changes no output. Models whose load depends on the tank's
+    acceleration at the same instant (frozen, linear) are evaluated that way too, so the
+    ModelStructure (slosh outputs independent of the inputs) holds for every fidelity.
     """
 
     def advance(self, t: float, H: float, kin) -> StepOutcome: ...
@@ -432,6 +445,8 @@ class SloshSetup:
     fidelity: str
     max_retries: int
     num_threads: int
+    n_modes: int = 10
+    auto_wall_fraction: float = 0.1
 
 
 #: Core parameter names (as their messages spell them) -> the slosh FMU's names.
@@ -458,9 +473,13 @@ def slosh_setup(values: dict) -> SloshSetup:
 
     v = values
     check_choice("fidelity", v["fidelity"], tuple(FIDELITIES) + PLANNED_FIDELITIES)
-    if v["fidelity"] not in FIDELITIES:
-        raise ParameterError(f"fidelity = {v['fidelity']!r} is not implemented yet; "
-                             f"implemented are {sorted(FIDELITIES)}")
+    n_modes = _integer("n_modes", v.get("n_modes", 10), 1, 200)
+    wall_fraction = check_range("auto_wall_fraction", v.get("auto_wall_fraction", 0.1), 0.0,
+                                1.0, lo_open=True)
+    if v["fidelity"] in ("linear", "auto") and not v["gravity"] > 0.0:
+        raise ParameterError(f"gravity = {v['gravity']!r} must be > 0 with fidelity = "
+                             f"{v['fidelity']!r} (no gravity, no sloshing modes); use "
+                             "'frozen' or 'sph'")
     retries = _integer("max_retries", v["max_retries"], 0, 10)
     threads = _integer("num_threads", v["num_threads"], 0, 1024)
     check_range("max_accel", v["max_accel"], 0.0, 1e6)
@@ -474,7 +493,7 @@ def slosh_setup(values: dict) -> SloshSetup:
         raise ParameterError(fmu_message(str(exc))) from None
     check_size(config)
     return SloshSetup(tank, liquid, sph, config, float(v["probe_x"]), float(v["tank_width"]),
-                      v["fidelity"], retries, threads)
+                      v["fidelity"], retries, threads, n_modes, wall_fraction)
 
 
 _SPH_KEYS = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
@@ -681,10 +700,22 @@ class SPHSloshModel:
         self._outputs = None
 
 
+def _fidelity_model(name: str):
+    """A factory of the model class ``name`` of :mod:`slosh_fmu.fidelity` (imported when
+    first used: that module imports the physics core)."""
+    def factory(setup, kin0, t0=0.0):
+        from . import fidelity
+        return getattr(fidelity, name)(setup, kin0, t0)
+    factory.__name__ = name
+    return factory
+
+
 #: Implemented liquid models by fidelity name: factory(setup, kin0, t0) -> SloshModel.
-FIDELITIES = {"sph": SPHSloshModel}
-#: Names a later issue adds; refused with "not implemented yet".
-PLANNED_FIDELITIES = ("frozen", "linear", "auto")
+FIDELITIES = {"sph": SPHSloshModel, "frozen": _fidelity_model("FrozenSloshModel"),
+              "linear": _fidelity_model("LinearSloshModel"),
+              "auto": _fidelity_model("AutoSloshModel")}
+#: Names a later issue adds (none left).
+PLANNED_FIDELITIES = ()
 
 
 def make_slosh_model(setup: SloshSetup, kin0, t0: float = 0.0) -> SloshModel:

@@ -328,7 +328,7 @@ def test_state_round_trip_is_bit_identical(unzipdir):
     ("xsph", 2.0, ["xsph", "2.0", "[0, 1]"]),
     ("kernel", "quintic", ["kernel", "'quintic'", "wendland-c2"]),
     ("wall", "sticky", ["wall", "'sticky'", "no-slip"]),
-    ("fidelity", "linear", ["fidelity", "'linear'", "not implemented"]),
+    ("fidelity", "modal", ["fidelity", "'modal'", "'linear'"]),
     ("probe_x", 2.0, ["probe_x", "2.0", "[0, 0.96]"]),
     ("max_retries", -1, ["max_retries", "-1", "[0, 10]"]),
 ])
