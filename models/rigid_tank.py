@@ -32,7 +32,7 @@ from pythonfmu.enums import Fmi2Status
 BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
 #: Most internal substeps one doStep may take: a tiny max_step or a huge H is refused
 #: instead of computing for hours (issue 7: never hang the host).
-MAX_SUBSTEPS = 1_000_000
+MAX_SUBSTEPS = 100_000
 
 
 def load_support(resources):
