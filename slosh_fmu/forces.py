@@ -1,8 +1,11 @@
 """The SPH pair loops: continuity, momentum, XSPH, density diffusion (SPEC §2).
 
-All loops run over particle data gathered in cell order (see :mod:`neighbours`) and
-compute, for every fluid slot, sums over its fluid and ghost neighbours (a gather loop:
-each fluid particle owns its sums, so the loop is parallel over particles without races).
+All loops run over particle data gathered in cell order (see :mod:`neighbours`).
+:func:`evaluate` (the solver's path) visits each pair once (the symmetric loops below:
+half the pairs, Newton's third law; threaded by coloured column blocks);
+:func:`evaluate_gather` is the reference path, a gather loop in which every fluid
+particle sums over all its fluid and ghost neighbours (each pair computed twice,
+parallel over particles without races). Both give the same rates to round-off.
 
 Per fluid particle a, with neighbours b (fluid or ghost), grad = grad_a W_ab:
 

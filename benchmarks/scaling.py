@@ -1,0 +1,180 @@
+"""How the SPH core's cost grows with the particle count, and real-time factors.
+
+1. Case B geometry (tank 0.96 m x 1.0 m, depth 0.192 m), Wendland C2 at h = 1.3 dx, paper
+   preset, the case-B sway, at spacings giving about 1e3 to 1e5 particles: µs per
+   particle-step (one thread, CPU time: the machine is shared) after a short settling
+   run, and wall time per simulated second = (time per step) / (stable dt). At fixed
+   geometry dt is proportional to dx (acoustic CFL), so with a flat cost per
+   particle-step the time per simulated second grows as N * N^(1/2) = N^1.5.
+2. Real-time factors (wall time / simulated time, default threads) of whole runs through
+   the ordinary drivers: case B at dx = 20 mm for 15 s (``paper-b-clean``: the paper's
+   own settings blow up at 5.6 s), case A as shipped (``paper-a``, 2 s) and case C
+   (``paper-c-30N-1000kg``, monolithic coupling, 10 s).
+
+    python benchmarks/scaling.py            # both (about 6 min on 2 cores)
+    python benchmarks/scaling.py --quick    # up to 3e4 particles, short real-time runs
+
+Writes ``benchmarks/results/scaling.md``, ``scaling.csv`` and ``scaling.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from slosh_fmu.monolithic import simulate_coupled  # noqa: E402
+from slosh_fmu.motion import SwaySine  # noqa: E402
+from slosh_fmu.scene import load_scene, sph_config  # noqa: E402
+from slosh_fmu.simulate import simulate  # noqa: E402
+from slosh_fmu.solver import SPHSolver  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+AREA = 0.96 * 0.192
+
+
+def point(n_target: int, repeats: int) -> dict:
+    dx = math.sqrt(AREA / n_target)
+    scene = load_scene("paper-b").replace(sph={"dx": dx, "kernel": "wendland-c2", "h_over_dx": 1.3})
+    motion = SwaySine(amplitude=scene.motion["amplitude"], omega=scene.motion["omega"])
+    cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
+    s = SPHSolver(cfg, kinematics=motion.kinematics(0.0))
+    s.parallel = False
+    for _ in range(5):
+        dt = s.stable_dt()
+        s.step(dt, motion.kinematics(s.time + dt))
+    dt = s.stable_dt()
+    snap = s.snapshot()
+    t0 = time.process_time()
+    s.step(dt, motion.kinematics(s.time + dt))
+    one = time.process_time() - t0
+    nsteps = max(3, int(0.3 / max(one, 1e-6)))
+    samples = []
+    for _ in range(repeats):
+        s.restore(snap)
+        c0 = time.process_time()
+        for _ in range(nsteps):
+            s.step(dt, motion.kinematics(s.time + dt))
+        samples.append((time.process_time() - c0) / nsteps)
+    step = statistics.median(samples)
+    return {"dx": dx, "n": s.state.n, "dt": dt, "step_s": step, "us_per_particle_step": 1e6 * step / s.state.n,
+            "wall_per_sim_s": step / dt}
+
+
+def realtime(quick: bool) -> list[dict]:
+    rows = []
+    cases = [("B", "paper-b-clean", {"dx": 0.02}, 3.0 if quick else 15.0, simulate),
+             ("A", "paper-a", {}, 0.5 if quick else 2.0, simulate),
+             ("C", "paper-c-30N-1000kg", {}, 1.0 if quick else 10.0, simulate_coupled)]
+    for label, name, sph, dur, fn in cases:
+        scene = load_scene(name)
+        if sph:
+            scene = scene.replace(sph=sph)
+        fn(scene, duration=min(dur, 0.05))  # compile outside the timing
+        w0 = time.perf_counter()
+        r = fn(scene, duration=dur)
+        wall = time.perf_counter() - w0
+        rows.append({"case": label, "scene": name, "dx": scene.sph.dx, "kernel": scene.sph.kernel,
+                     "particles": r.particle_count, "steps": r.steps, "simulated": dur, "wall": wall,
+                     "rtf": wall / dur, "ok": r.success})
+        print(f"  case {label}: {wall:.1f} s wall for {dur} s ({wall / dur:.2f} s per s), {r.particle_count} particles, "
+              f"{r.steps} steps", flush=True)
+    return rows
+
+
+def plot(points, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = np.array([p["n"] for p in points], float)
+    us = np.array([p["us_per_particle_step"] for p in points])
+    wps = np.array([p["wall_per_sim_s"] for p in points])
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    a.semilogx(n, us, "o-")
+    a.set_ylim(0, 1.2 * us.max())
+    a.axhline(0.35, color="grey", ls=":", label="target 0.35 µs (1 thread)")
+    a.set_xlabel("fluid particles N")
+    a.set_ylabel("µs per particle-step (1 thread, CPU)")
+    a.set_title("cost per particle-step")
+    a.legend()
+    b.loglog(n, wps, "o-", label="measured")
+    b.loglog(n, wps[0] * (n / n[0]) ** 1.5, "--", color="grey", label="∝ N^1.5")
+    b.set_xlabel("fluid particles N")
+    b.set_ylabel("wall s per simulated s (1 thread)")
+    b.set_title("case B geometry, Wendland C2, h = 1.3 dx")
+    b.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--no-realtime", action="store_true")
+    ap.add_argument("--out", type=Path, default=RESULTS)
+    args = ap.parse_args(argv)
+    load0 = os.getloadavg()
+    started = time.strftime("%Y-%m-%d %H:%M")
+    nb.set_num_threads(1)
+    targets = (1000, 3000, 10000, 30000) if args.quick else (1000, 3000, 10000, 30000, 100000)
+    points = []
+    for nt in targets:
+        p = point(nt, 3 if args.quick else 5)
+        points.append(p)
+        print(f"N = {p['n']}: {p['us_per_particle_step']:.3f} us/p-step, dt = {p['dt']:.2e} s, "
+              f"{p['wall_per_sim_s']:.1f} s per simulated s", flush=True)
+    nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
+    rt = [] if args.no_realtime else realtime(args.quick)
+    args.out.mkdir(parents=True, exist_ok=True)
+    with open(args.out / "scaling.csv", "w") as f:
+        f.write("dx,particles,dt,step_s,us_per_particle_step,wall_per_simulated_s\n")
+        for p in points:
+            f.write(f"{p['dx']:.6g},{p['n']},{p['dt']:.6g},{p['step_s']:.6g},{p['us_per_particle_step']:.6g},"
+                    f"{p['wall_per_sim_s']:.6g}\n")
+    plot(points, args.out / "scaling.png")
+    n0, n1 = points[0], points[-1]
+    slope = math.log(n1["wall_per_sim_s"] / n0["wall_per_sim_s"]) / math.log(n1["n"] / n0["n"])
+    L = ["# Cost against particle count, and real-time factors", "",
+         f"`python benchmarks/scaling.py {' '.join(argv)}`".replace(" `", "`"), "",
+         f"{started}; load average {load0[0]:.2f} at start, {os.getloadavg()[0]:.2f} at end; "
+         f"2 shared cores.", "",
+         "Case B geometry, Wendland C2, h = 1.3 dx, paper preset, one thread (CPU time); "
+         "wall per simulated second = time per step / stable dt.", "",
+         "| particles | dx (mm) | dt (s) | µs / particle-step | wall s per simulated s |",
+         "|---|---|---|---|---|"]
+    for p in points:
+        L.append(f"| {p['n']} | {1e3 * p['dx']:.2f} | {p['dt']:.2e} | {p['us_per_particle_step']:.3f} | "
+                 f"{p['wall_per_sim_s']:.2f} |")
+    L += ["", f"Fitted growth of wall time per simulated second from {n0['n']} to {n1['n']} "
+          f"particles: N^{slope:.2f} (expected N^1.5 at a flat cost per particle-step).", "",
+          "![scaling](scaling.png)", ""]
+    if rt:
+        L += ["## Real-time factors (whole runs, default threads, wall time)", "",
+              "| case | scene | dx (mm) | kernel | particles | steps | simulated (s) | wall (s) | "
+              "wall / simulated | completed |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rt:
+            L.append(f"| {r['case']} | {r['scene']} | {1e3 * r['dx']:g} | {r['kernel']} | {r['particles']} | "
+                     f"{r['steps']} | {r['simulated']:g} | {r['wall']:.1f} | {r['rtf']:.2f} | "
+                     f"{'yes' if r['ok'] else 'no'} |")
+        L.append("")
+    text = "\n".join(L)
+    (args.out / "scaling.md").write_text(text + "\n")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
