@@ -563,6 +563,14 @@ def plot_pareto(rows, path, *, title: str = "", cost="run_wall_s", error="worst_
         pts = [r for r in ok if r["family"] == fam]
         ax.scatter([float(r[cost]) for r in pts], [float(r[error]) for r in pts], marker=markers[i % len(markers)],
                    s=70 if fam == "base" else 40, label=fam, zorder=3)
+    blown = [r for r in rows if _finite(r.get(cost)) and not _finite(r.get(error)) and r.get("status") == "ok"]
+    if blown:
+        top = max([float(r[error]) for r in ok] + [1e-3]) * 1.5
+        ax.scatter([float(r[cost]) for r in blown], [top] * len(blown), marker="x", c="r", s=50, zorder=3,
+                   label="blew up / incomplete")
+        for r in blown:
+            ax.annotate(str(r["label"]), (float(r[cost]), top), textcoords="offset points", xytext=(4, -10),
+                        fontsize=7, color="r")
     front = pareto_front(ok, cost, error)
     if front:
         ax.step([float(r[cost]) for r in front], [float(r[error]) for r in front], where="post", color="k",
@@ -576,7 +584,7 @@ def plot_pareto(rows, path, *, title: str = "", cost="run_wall_s", error="worst_
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("CPU time of the run (s, one thread)" if cost == "run_cpu_s" else "wall time of the run (s)")
-    ax.set_ylabel("worst relative RMS error (Fx, eta, x, vx)")
+    ax.set_ylabel("worst relative RMS error (Fx acoustic mean, eta, x, vx)")
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
