@@ -1,0 +1,237 @@
+"""Stability matrix (issue 7): scheme x condition -> stable / unstable, with the error.
+
+Schemes: the monolithic solver (``slosh_fmu.monolithic``) and the masters over the two FMUs
+(``jacobi``, ``gauss-seidel``, ``aitken``, ``iqn-ils``; ``slosh_fmu.coupling``). Conditions
+(coarse: the machine is 2 shared cores; the resolution of each is printed in the table):
+
+- mass ratio m_liq / m_tank = 0.1, 1, 10, 100 for tank B's liquid (184 kg/m, case C with
+  the 500 N push) and tank A's (2000 kg/m), the tank mass lowered;
+- communication step H = 1e-4, 1e-3, 0.01, 0.05 s (case C, 30 N, 100 kg/m);
+- violent sloshing: case B's tank (L = 0.96 m, d = 0.192 m) with the lid lowered to 0.5 m,
+  pushed at 1.038 omega_1 with the force that moves the frozen system by D = 0.05 m; and a
+  70 % fill pushed at its omega_1 (D = 0.02 m);
+- fill depth 5 %, 25 %, 50 %, 95 % of the tank height (case C, 30 N, 100 kg/m);
+- the pendulum scene released from 80 degrees (clean preset, c0 = 30 m/s).
+
+A run is *unstable* when it stops (a step check fails in the liquid or the master cannot
+continue) or when its error against the monolithic run of the same condition exceeds 100 %
+of the signal (the explicit added-mass instability can grow without tripping a check in a
+short run). The error is max |s - s_mono| / max |s_mono| over the common output times,
+s = vx (prismatic joint) or omega (pendulum). For the monolithic solver the cell gives the
+liquid's largest density error max |rho/rho0 - 1| instead.
+
+The points run as a sweep (``slosh_fmu.sweep.run_sweep``: Dask, one task per point, rows
+appended to the CSV as they finish; ``--workers 0`` runs them in this process).
+
+    python benchmarks/stability_matrix.py [--workers 2] [--out benchmarks/results] [--only GROUPS]
+
+Writes ``stability_matrix.csv`` (one row per run) and ``stability_matrix.md`` (the table)
+to ``--out``; the runs' time series go to ``--work``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+SCHEMES = ("monolithic", "jacobi", "gauss-seidel", "aitken", "iqn-ils")
+H_DEFAULT = 0.01
+
+
+def _omega1(length, depth, g=9.81):
+    k = math.pi / length
+    return math.sqrt(g * k * math.tanh(k * depth))
+
+
+def conditions() -> list[dict]:
+    """Every condition: its group, label, base scene and overrides, H, duration."""
+    out = []
+    for liquid, scene, dx, m_liq in (("B", "paper-c-500N-100kg", 0.048, 0.96 * 0.192 * 1000.0),
+                                     ("A", "paper-c-heavy-500N-1000kg", 0.1, 2000.0)):
+        for ratio in (0.1, 1.0, 10.0, 100.0):
+            out.append(dict(group="mass ratio", label=f"tank {liquid}, m_liq/m = {ratio:g}",
+                            scene=scene, sph={"dx": dx}, body={"mass": m_liq / ratio},
+                            H=H_DEFAULT, duration=0.5))
+    for h in (1e-4, 1e-3, 0.01, 0.05):
+        out.append(dict(group="comm. step", label=f"H = {h:g} s", scene="paper-c-30N-100kg",
+                        sph={"dx": 0.048}, H=h, duration=0.5 if h < 0.05 else 1.0))
+    w_b = 1.038 * _omega1(0.96, 0.192)
+    m_b = 0.96 * 0.192 * 1000.0
+    out.append(dict(group="violent", label="case B, lid 0.5 m, D = 0.05 m at 1.038 w1",
+                    scene="paper-c-30N-100kg", tank={"height": 0.5}, sph={"dx": 0.048},
+                    body={"push_amplitude": (100.0 + m_b) * w_b**2 * 0.05, "push_omega": w_b},
+                    H=H_DEFAULT, duration=3.0))
+    w_70 = _omega1(0.96, 0.7)
+    out.append(dict(group="violent", label="70 % fill, D = 0.02 m at w1", scene="paper-c-30N-100kg",
+                    liquid={"fill_depth": 0.7}, sph={"dx": 0.048},
+                    body={"push_amplitude": (100.0 + 672.0) * w_70**2 * 0.02, "push_omega": w_70},
+                    H=H_DEFAULT, duration=2.0))
+    for fill in (0.05, 0.25, 0.5, 0.95):
+        dx = min(0.048, fill / 4.0)
+        out.append(dict(group="fill", label=f"fill {fill * 100:g} %", scene="paper-c-30N-100kg",
+                        liquid={"fill_depth": fill}, sph={"dx": dx}, H=H_DEFAULT, duration=0.5))
+    phi0 = math.radians(80.0)
+    # the scene's paper settings (inviscid, c0 = 10 sqrt(g d) = 12 m/s) blow up the density
+    # at 0.33-0.39 s of the 80 degree release (measured): clean preset and c0 = 30 m/s
+    out.append(dict(group="pitch", label="pendulum from 80 deg (clean, c0 30 m/s)",
+                    scene="pendulum", sph={"dx": 0.02, "preset": "clean", "sound_speed": 30.0},
+                    body={"phi0": phi0, "x0": math.sin(phi0), "y0": 1.0 - math.cos(phi0),
+                          "omega0": 0.0, "vx0": 0.0}, H=H_DEFAULT, duration=1.0))
+    for i, c in enumerate(out):
+        c["condition_id"] = i
+    return out
+
+
+def make_scene(point: dict):
+    from slosh_fmu.scene import load_scene
+    scene = load_scene(point["scene"])
+    sections = {k: point[k] for k in ("tank", "liquid", "sph", "body") if point.get(k)}
+    return scene.replace(**sections)
+
+
+def run_point(point: dict) -> dict:
+    """One scheme on one condition; the time series goes to ``point['series']``."""
+    scene = make_scene(point)
+    series = Path(point["series"])
+    t0 = time.perf_counter()
+    if point["scheme"] == "monolithic":
+        from slosh_fmu.monolithic import simulate_coupled
+        scene = scene.replace(output={"sample_interval": point["H"]})
+        r = simulate_coupled(scene, duration=point["duration"])
+        table = r.table
+        names = table.dtype.names
+        np.savetxt(series, np.column_stack([table[n] for n in names]), delimiter=",",
+                   header=",".join(names), comments="", fmt="%.10g")
+        extra = {"density_error_max": float(np.nanmax(table["density_error_max"]))
+                 if "density_error_max" in names and len(table) else math.nan,
+                 "iterations": 1.0}
+    else:
+        from slosh_fmu.coupling import cosimulate
+        r = cosimulate(scene, master=point["scheme"], step=point["H"],
+                       duration=point["duration"], fmu_dir=point["fmu_dir"], out_csv=series)
+        table = r.table
+        extra = {"iterations": float(np.mean(table["iterations"][1:])) if len(table) > 1 else 0.0,
+                 "halvings": float(np.sum(table["halvings"]))}
+    t_last = float(table["time"][-1]) if len(table) else 0.0
+    return dict(success=bool(r.success), t_last=t_last, message=str(r.message)[:300],
+                run_wall_s=time.perf_counter() - t0, **extra)
+
+
+def _series(path):
+    try:
+        return np.genfromtxt(path, delimiter=",", names=True)
+    except (OSError, ValueError):
+        return None
+
+
+def relative_error(ref, run, signal) -> float:
+    if ref is None or run is None or ref.size < 2 or run.size < 2:
+        return math.nan
+    ra = np.round(np.atleast_1d(ref["time"]), 9)
+    rb = np.round(np.atleast_1d(run["time"]), 9)
+    _, ia, ib = np.intersect1d(ra, rb, return_indices=True)
+    if ia.size < 2:
+        return math.nan
+    a, b = np.atleast_1d(ref[signal])[ia], np.atleast_1d(run[signal])[ib]
+    scale = float(np.max(np.abs(a)))
+    return float(np.max(np.abs(b - a))) / scale if scale > 0 else math.nan
+
+
+def cell(row, err) -> str:
+    if not row.get("success") or row.get("status") != "ok":
+        return f"**unstable**: stops at {float(row.get('t_last') or 0):.3g} s"
+    if row["scheme"] == "monolithic":
+        return f"stable (density err {row['density_error_max']:.2g})"
+    if math.isnan(err):
+        return "stable (no reference)"
+    if err > 1.0:
+        return f"**unstable**: err {err:.2g}"
+    return f"stable, err {err:.2g}"
+
+
+def main(argv=None) -> None:
+    from slosh_fmu.coupling import ensure_fmus
+    from slosh_fmu.sweep import run_sweep
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2, help="Dask workers (0: this process)")
+    ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--only", default="", help="comma-separated groups to run")
+    ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--work", default="", help="folder for the FMUs and the runs' time series "
+                    "(default: a new temporary folder; give the same one with --resume)")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    work = Path(args.work or tempfile.mkdtemp(prefix="stability_"))
+    series_dir = work / "series"
+    series_dir.mkdir(parents=True, exist_ok=True)
+    fmu_dir = str((work / "fmus").resolve())
+    ensure_fmus(fmu_dir)
+    conds = conditions()
+    if args.only:
+        keep = set(args.only.split(","))
+        conds = [c for c in conds if c["group"] in keep]
+    points = []
+    for c in conds:
+        for scheme in SCHEMES:
+            if c["group"] == "comm. step" and scheme == "monolithic" and c["H"] != H_DEFAULT:
+                continue       # H is the masters' parameter: one monolithic reference
+            pid = c["condition_id"] * 10 + SCHEMES.index(scheme)
+            p = {k: v for k, v in c.items()}
+            for k in ("tank", "liquid", "sph", "body"):
+                p.setdefault(k, None)
+            p.update(point_id=pid, scheme=scheme, fmu_dir=fmu_dir,
+                     series=str((series_dir / f"{pid:04d}.csv").resolve()))
+            points.append(p)
+    t0 = time.perf_counter()
+    rows = run_sweep(run_point, points, out / "stability_matrix.csv",
+                     scheduler="sync" if args.workers == 0 else None,
+                     n_workers=args.workers or None, progress=False,
+                     columns=["condition_id", "group", "label", "scheme", "H", "duration"],
+                     resume=args.resume)
+    wall = time.perf_counter() - t0
+    by = {(r["condition_id"], r["scheme"]): r for r in rows}
+    ref_of = {}
+    for c in conditions():
+        cid = c["condition_id"]
+        if c["group"] == "comm. step":     # the monolithic run at the default H
+            cid = next(x["condition_id"] for x in conditions()
+                       if x["group"] == "comm. step" and x["H"] == H_DEFAULT)
+        ref_of[c["condition_id"]] = cid
+    lines = ["| group | condition | " + " | ".join(SCHEMES) + " |",
+             "|---|---|" + "---|" * len(SCHEMES)]
+    for c in conds:
+        signal = "omega" if c["scene"] == "pendulum" else "vx"
+        ref_row = by.get((ref_of[c["condition_id"]], "monolithic"))
+        ref = _series(ref_row["series"]) if ref_row and ref_row.get("success") else None
+        cells = []
+        for scheme in SCHEMES:
+            row = by.get((c["condition_id"], scheme))
+            if row is None:
+                cells.append("(monolithic has no H)" if scheme == "monolithic" else "—")
+                continue
+            err = relative_error(ref, _series(row["series"]), signal) if scheme != "monolithic" else math.nan
+            row["error"] = err
+            cells.append(cell(row, err))
+        dx = (c.get("sph") or {}).get("dx")
+        lines.append(f"| {c['group']} | {c['label']} (dx {dx:g} m, {c['duration']:g} s, "
+                     f"H {c['H']:g} s) | " + " | ".join(cells) + " |")
+    text = ("# Stability matrix (issue 7)\n\n"
+            f"{len(points)} runs in {wall:.0f} s wall on {args.workers or 1} worker(s). Error: "
+            "max |s - s_mono| / max |s_mono| (s = vx, pendulum omega) against the monolithic "
+            "run of the same condition; unstable = the run stops, or error > 1.\n\n"
+            + "\n".join(lines) + "\n")
+    (out / "stability_matrix.md").write_text(text)
+    print(text)
+    for r in rows:
+        if not r.get("success"):
+            print(f"[{r['point_id']}] {r['label']} / {r['scheme']}: {r.get('message') or r.get('error')}")
+
+
+if __name__ == "__main__":
+    main()
