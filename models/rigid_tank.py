@@ -46,6 +46,12 @@ def load_support(resources):
         name = (Path(res) / BUNDLE_NAME_FILE).read_text().strip()
         if res not in sys.path:
             sys.path.insert(0, res)
+        pkg = sys.modules.get(name)
+        here = str(Path(res) / name)
+        if pkg is not None and here not in pkg.__path__:
+            # imported by an earlier instance whose unzipped folder the host may have
+            # removed since: look for modules not imported yet in this live copy too
+            pkg.__path__.insert(0, here)
     support = importlib.import_module(name + ".fmu_support")
     support.install_cache_locator()
     return support, importlib.import_module(name).__version__

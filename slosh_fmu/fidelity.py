@@ -34,10 +34,15 @@ import math
 
 import numpy as np
 
+from . import surface as _surface  # noqa: F401  (SPHSloshModel's, see below)
 from .fmu_support import SloshSetup, SPHSloshModel, StepOutcome, held
 from .frame import Kinematics
 from .frozen import RigidLiquid, mean_rigid_load, rigid_kinetic_energy, rigid_load, rigid_momentum
 from .modal import ModalLiquid, pitch_emm
+# Imported here, not at the hand-over: inside an FMU host the bundled package may have
+# been imported from an earlier instance's folder that the host has since removed, so a
+# module first imported later would not be found.
+from .solver import ParticleState, SPHSolver, hydrostatic_lattice
 
 #: 'auto' leaves 'linear' when |omega| > AUTO_SPIN_LIMIT * omega_1: the modal ODEs drop
 #: the centrifugal and Coriolis terms, relatively (omega / omega_1)^2 of the restoring
@@ -186,8 +191,6 @@ def sph_state_from_modal(setup: SloshSetup, liquid: ModalLiquid, kin):
     d + eta(x) (masses scaled with the cell areas), the relative velocity of the modal
     potential flow and its pressure (:meth:`ModalLiquid.fields`; density from the
     inverted eq. 12), so that the SPH wall load starts close to the linear load."""
-    from .solver import ParticleState, hydrostatic_lattice
-
     cfg = setup.config
     lat = hydrostatic_lattice(cfg)
     d = cfg.fill_depth
@@ -261,8 +264,6 @@ class AutoSloshModel:
                                  f"{jump:.3g} (N, N.m)", 0, 0)
 
     def _hand_over(self) -> None:
-        from .solver import SPHSolver
-
         lin = self.linear
         model = SPHSloshModel(self.setup, lin.kin, lin.time)   # probes: the still lattice
         state = sph_state_from_modal(self.setup, lin.liquid, lin.kin)
