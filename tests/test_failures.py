@@ -405,3 +405,36 @@ def test_fmus_without_saved_states_stop_at_once(fmu_paths):
     finally:
         s.close()
         r.close()
+
+
+# --------------------------------------------------------------------------------------
+# a representative point of the stability matrix (benchmarks/stability_matrix.py)
+# --------------------------------------------------------------------------------------
+def _momentum_error(table, tank_mass, f0, omega):
+    """max |P - J| / max |J|: P = m vx + liquid_px, the system's momentum; J the push's
+    impulse F0 (1 - cos(omega t)) / omega (the floor is frictionless, gravity vertical)."""
+    p = tank_mass * table["vx"] + table["liquid_px"]
+    j = f0 * (1.0 - np.cos(omega * table["time"])) / omega
+    return float(np.max(np.abs(p - j)) / np.max(np.abs(j)))
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "iqn-ils"])
+def test_added_mass_instability_at_mass_ratio_100(fmu_paths, master):
+    """Tank B's liquid (184 kg/m) in a 1.84 kg/m tank, 500 N push, H = 0.01 s: the
+    explicit Gauss-Seidel master's momentum error grows by orders of magnitude per step
+    until the liquid's checks fail and the master stops (measured: at 0.03 s); IQN-ILS
+    converges every step and keeps the momentum balance (measured 2e-5; bound 1e-3)."""
+    from slosh_fmu.coupling import cosimulate
+    from slosh_fmu.scene import load_scene
+
+    mass = 0.96 * 0.192 * 1000.0 / 100.0
+    scene = load_scene("paper-c-500N-100kg").replace(sph={"dx": DX}, body={"mass": mass})
+    r = cosimulate(scene, master=master, step=0.01, duration=0.1,
+                   fmu_dir=fmu_paths[0].parent)
+    err = _momentum_error(r.table, mass, 500.0, math.pi)
+    if master == "gauss-seidel":
+        assert not r.success and "discarded" in r.message
+        assert 2 <= len(r.table) < 11 and err > 1.0
+    else:
+        assert r.success, r.message
+        assert len(r.table) == 11 and err < 1e-3
