@@ -4,7 +4,12 @@
 import numpy as np
 import pytest
 
-from slosh_fmu.monolithic import simulate_coupled
+import math
+
+from slosh_fmu.energy import EnergyLedger
+from slosh_fmu.modal import pendulum_frequencies, pitch_emm
+from slosh_fmu.monolithic import MonolithicSolver, simulate_coupled
+from slosh_fmu.pendulum import pendulum_modes_for
 from slosh_fmu.references import coupled_references
 from slosh_fmu.scene import load_scene
 
@@ -90,31 +95,75 @@ def test_prismatic_constraint_holds(runs):
         assert np.max(np.abs(r.table["phi"])) < 1e-12
 
 
-def test_pendulum_period_lies_within_the_liquid_inertia_bounds():
-    # A tank hanging 1 m below a pivot, swinging 0.034 rad at 2.98 rad/s, well below the
-    # liquid's omega_1 = 7.98 rad/s: the surface follows the apparent gravity and the
-    # liquid translates with the tank; only its own pitch inertia about its centroid is
-    # uncertain (irrotational liquid: between 0 and the rigid value). The SPH period must
-    # lie between the two frozen-liquid periods (0.47 % apart), to 0.1 % margin.
-    import math
+def _upward_zero_crossings(t, phi):
+    return [t[i] - phi[i] * (t[i + 1] - t[i]) / (phi[i + 1] - phi[i])
+            for i in range(len(t) - 1) if phi[i] < 0.0 <= phi[i + 1]]
+
+
+@pytest.fixture(scope="module")
+def pendulum_run():
+    """The pendulum scene at dx = 20 mm for 4.5 s (two swings), stepped by the energy
+    ledger, sampled every 10 ms."""
     scene = load_scene("pendulum").replace(sph={"dx": 0.02})
-    r = simulate_coupled(scene, duration=4.5)
-    assert r.success, r.message
-    t, phi = r.table["time"], r.table["phi"]
-    up = [t[i] - phi[i] * (t[i + 1] - t[i]) / (phi[i + 1] - phi[i])
-          for i in range(len(t) - 1) if phi[i] < 0.0 <= phi[i + 1]]
+    mono = MonolithicSolver.from_scene(scene)
+    ledger = EnergyLedger(mono)
+    t, phi, radius = [], [], []
+    b = scene.body
+    for k in range(1, 451):
+        ledger.advance_to(0.01 * k)
+        ledger.sample()
+        q = mono.state.q
+        t.append(mono.time)
+        phi.append(q[2])
+        radius.append(math.hypot(q[0] - b["pivot_x"], q[1] - b["pivot_y"]))
+    return scene, mono, ledger, np.array(t), np.array(phi), np.array(radius)
+
+
+def test_pendulum_period_matches_the_coupled_linear_modal_estimate(pendulum_run):
+    # A tank hanging 1 m below a pivot, swinging 0.034 rad at 2.97 rad/s, below the
+    # liquid's omega_1 = 7.98 rad/s. Two independent linear references: the multimodal
+    # potential flow with the Stokes-Joukowski potential (slosh_fmu.pendulum) and the
+    # pitch equivalent mechanical model (slosh_fmu.modal, masses at heights that include
+    # the bottom pressure); they agree to 1e-7. Both lie between the frozen-liquid periods
+    # without and with the liquid's rigid pitch inertia (0.47 % apart).
+    scene, mono, _, t, phi, _ = pendulum_run
+    ml = mono.liquid.liquid_mass()
+    ref = pendulum_modes_for(scene, liquid_mass=ml)
+    b = scene.body
+    w_emm = pendulum_frequencies(pitch_emm(scene.tank, scene.liquid, n_modes=10), b["mass"],
+                                 b["inertia"], b["pivot_y"], scene.liquid.gravity)[0]
+    # (the EMM takes rho from the scene, the SPH liquid is 0.5 % heavier from its
+    # compression: compare the two references at the same density)
+    w_pot = pendulum_modes_for(scene).omega[0]
+    assert w_emm == pytest.approx(w_pot, rel=1e-7)
+    lo, hi = 2 * math.pi / ref.omega_frozen_translating, 2 * math.pi / ref.omega_frozen_rigid
+    assert lo < ref.period < hi
+    up = _upward_zero_crossings(t, phi)
     assert len(up) >= 2, up
     period = up[1] - up[0]
-    b, g, ml = scene.body, scene.liquid.gravity, r.liquid_mass
-    R = b["pivot_y"]                      # pivot to the tank's centre of mass
-    Rl = R + scene.tank.cm_y - 0.5 * scene.liquid.fill_depth  # pivot to the liquid's
-    j_rigid = ml * (scene.tank.length**2 + scene.liquid.fill_depth**2) / 12
-    inertia = b["inertia"] + b["mass"] * R**2 + ml * Rl**2
-    moment = (b["mass"] * R + ml * Rl) * g
-    lo = 2 * math.pi * math.sqrt(inertia / moment)
-    hi = 2 * math.pi * math.sqrt((inertia + j_rigid) / moment)
-    print(f"pendulum period {period:.4f} s, frozen bounds {lo:.4f}-{hi:.4f} s")
-    assert lo * 0.999 < period < hi * 1.001
-    # the joint holds: the tank's centre of mass stays 1 m from the pivot
-    x, y = r.table["x"], r.table["y"]
-    assert np.max(np.abs(np.hypot(x - b["pivot_x"], y - b["pivot_y"]) - R)) < 1e-10
+    print(f"pendulum period SPH {period:.5f} s, linear modal {ref.period:.5f} s, "
+          f"frozen bounds {lo:.5f}-{hi:.5f} s")
+    # within 0.1 %: a third of the modal value's distance to the lower frozen bound
+    # (0.31 %), well above the period's measurement error here (zero crossings of 10 ms
+    # samples: 1e-5; finite amplitude theta0^2/16 = 7e-5)
+    assert period == pytest.approx(ref.period, rel=1e-3)
+
+
+def test_pendulum_energy_budget_closes(pendulum_run):
+    # XSPH off, inviscid: E = T + V of tank and liquid + the liquid's compression energy
+    # changes only by the work of the terms that are not conservative pairs (the mirror
+    # ghosts' hydrostatic pressure and clipping; slosh_fmu.energy, E1-E3). The budget
+    # closes to the time integration's error, and that work is a small fraction of the
+    # swing energy at this resolution (it falls with dx: benchmarks/validate_coupled.py).
+    _, mono, ledger, *_ = pendulum_run
+    T = ledger.table()
+    swing = np.max(T["tank_kinetic"] + T["liquid_kinetic"])
+    assert ledger.guards <= 5
+    assert np.max(np.abs(T["residual"])) < 3e-3 * swing   # measured 1.2e-3; 1.1e-4 at dt / 2
+    assert np.max(np.abs(T["energy_change"])) < 0.08 * swing
+
+
+def test_pendulum_constraint_holds(pendulum_run):
+    # the projection keeps the tank's centre of mass 1 m from the pivot to round-off
+    *_, radius = pendulum_run
+    assert np.max(np.abs(radius - 1.0)) < 1e-10
