@@ -185,8 +185,9 @@ def pitch_emm(tank, liquid, n_modes: int = 10) -> PitchEMM:
     fill_depth, rho, gravity) in ``tank`` (:class:`~slosh_fmu.scene.Tank`: length,
     cm_x, cm_y) with ``n_modes`` antisymmetric modes; the modes beyond are rigid.
 
-    Example (the pendulum scene, 0.4 m x 0.15 m of water, C at mid-tank):
-    m = 60 kg/m, m_1 = 37.2 kg/m at 0.094 m above the floor, m0 = 22.0 kg/m.
+    Example (the pendulum scene, 0.4 m x 0.15 m of water): m = 60 kg/m, m_1 = 34.1 kg/m
+    at 0.015 m above the floor (omega_1 = 7.98 rad/s), m0 = 23.8 kg/m at 0.160 m,
+    I0 = 0.273, J_G = 0.569, I_G = 0.9125 kg m^2/m.
     """
     if liquid.gravity <= 0.0:
         raise ParameterError(f"gravity = {liquid.gravity!r} must be > 0 for the modal model "
@@ -334,8 +335,9 @@ class ModalLiquid:
         qd = self.qd if qd is None else qd
         vcx, vcy = to_body(kin.phi, kin.vx, kin.vy)
         w = kin.omega
-        px = e.rigid_mass * (vcx - w * e.rigid_y) + float(e.modal_masses @ (vcx - w * e.modal_heights + qd))
-        py = e.rigid_mass * (vcy + w * e.rigid_x) + float(e.modal_masses @ (vcy + w * (e.modal_x + q)))
+        mn = e.modal_masses
+        px = e.rigid_mass * (vcx - w * e.rigid_y) + float(mn @ (vcx - w * e.modal_heights + qd))
+        py = e.rigid_mass * (vcy + w * e.rigid_x) + float(mn @ (vcy + w * (e.modal_x + q)))
         px, py = to_inertial(kin.phi, px, py)
         return float(px), float(py)
 
