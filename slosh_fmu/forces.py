@@ -31,6 +31,7 @@ Per fluid particle a, with neighbours b (fluid or ghost), grad = grad_a W_ab:
 from __future__ import annotations
 
 import math
+import types
 from typing import NamedTuple
 
 import numba as nb
@@ -216,10 +217,25 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
 # PARALLEL_MIN_PARTICLES the threads' start-up and join cost more than they save (and an
 # oversubscribed machine stalls them badly), so small problems take the serial one.
 PARALLEL_MIN_PARTICLES = 4000
+
+
+def _serial_copy(fn):
+    """``fn`` under another name, for its serial build. Numba's on-disk cache keys a
+    function by module, qualified name and line, not by its compile flags: two builds of
+    one Python function (threaded and serial) share one cache entry, and whichever was
+    saved last is loaded for both (the serial path then ran the threaded code, with all
+    its threads, on a busy machine 10-15x slower)."""
+    g = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__,
+                           fn.__closure__)
+    g.__qualname__ = fn.__qualname__ + "_serial"
+    g.__doc__ = fn.__doc__
+    return g
+
+
 velocity_gradient = nb.njit(cache=True, parallel=True)(_velocity_gradient)
-velocity_gradient_serial = nb.njit(cache=True)(_velocity_gradient)
+velocity_gradient_serial = nb.njit(cache=True)(_serial_copy(_velocity_gradient))
 interactions = nb.njit(cache=True, parallel=True)(_interactions)
-interactions_serial = nb.njit(cache=True)(_interactions)
+interactions_serial = nb.njit(cache=True)(_serial_copy(_interactions))
 
 
 @nb.njit(cache=True)
@@ -588,9 +604,9 @@ def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, star
 #: column blocks of the threaded symmetric loops (half of them run at once)
 SYM_BLOCKS = 8
 gradient_sym = nb.njit(cache=True, parallel=True)(_gradient_sym)
-gradient_sym_serial = nb.njit(cache=True)(_gradient_sym)
+gradient_sym_serial = nb.njit(cache=True)(_serial_copy(_gradient_sym))
 interactions_sym = nb.njit(cache=True, parallel=True)(_interactions_sym)
-interactions_sym_serial = nb.njit(cache=True)(_interactions_sym)
+interactions_sym_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym))
 
 
 @nb.njit(cache=True)

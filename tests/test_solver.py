@@ -294,3 +294,17 @@ def test_fused_frame_terms_equal_eq_9(omega, alpha):
     relative_acceleration_from_rates(x, y, 0.45, 0.3, vx, vy, rates, *args, a2, b2)
     np.testing.assert_allclose(a2, a1, rtol=0, atol=1e-13)
     np.testing.assert_allclose(b2, b1, rtol=0, atol=1e-13)
+
+
+def test_serial_and_threaded_builds_have_their_own_cache_entries():
+    # numba's disk cache keys a function by qualified name and line, not by compile
+    # flags: the serial build of a threaded loop must be a differently named function,
+    # or one build's cached code is loaded for both (the serial path ran threaded)
+    from slosh_fmu import forces
+    pairs = [(forces.interactions, forces.interactions_serial),
+             (forces.velocity_gradient, forces.velocity_gradient_serial),
+             (forces.interactions_sym, forces.interactions_sym_serial),
+             (forces.gradient_sym, forces.gradient_sym_serial)]
+    for threaded, serial in pairs:
+        assert threaded.targetoptions.get("parallel") and not serial.targetoptions.get("parallel")
+        assert threaded.py_func.__qualname__ != serial.py_func.__qualname__
