@@ -2,9 +2,11 @@
 
 Paper case C at 500 N with the tank mass lowered step by step (100, 30, 10, 3 kg/m), for
 tank B's liquid (184 kg/m) and tank A's (2000 kg/m), each run for a few seconds at a
-coarse resolution. Prints a Markdown table: stable or the time and check that failed,
-the smallest time step, and the liquid's rigid (impulsive) mass m0 of SPEC §8 beside the
-tank mass.
+coarse resolution, each twice: with the step limit of the tank-wall mode off
+(``tank_step_factor = 0``, the scheme of the paper) and on (the default,
+omega_w dt <= 0.25; slosh_fmu.monolithic). Prints a Markdown table: stable or the time
+and check that failed, omega_w dt of the liquid's own step, the SPH steps and the wall
+time, and the liquid's rigid (impulsive) mass m0 of SPEC §8 beside the tank mass.
 
     python benchmarks/extremes_monolithic.py [--duration 2] [--out benchmarks/results]
 """
@@ -15,7 +17,7 @@ import argparse
 from pathlib import Path
 
 from slosh_fmu import linear
-from slosh_fmu.monolithic import MonolithicSolver, simulate_coupled
+from slosh_fmu.monolithic import TANK_STEP_FACTOR, MonolithicSolver, simulate_coupled
 from slosh_fmu.scene import load_scene
 
 CASES = {
@@ -27,23 +29,25 @@ MASSES = (100.0, 30.0, 10.0, 3.0)
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=2.0)
+    ap.add_argument("--duration", type=float, default=3.0)
     ap.add_argument("--out", default="benchmarks/results")
     args = ap.parse_args(argv)
-    rows = ["| liquid | m0 (kg/m) | tank mass (kg/m) | m0 / m | preconditioner m_a (kg/m) | outcome | SPH steps | wall (s) |",
-            "|---|---|---|---|---|---|---|---|"]
+    rows = ["| liquid | m0 (kg/m) | tank mass (kg/m) | m0 / m | omega_w dt (liquid's step) | tank-wall step limit | outcome | SPH steps | wall (s) |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for label, (name, sph) in CASES.items():
         base = load_scene(name).replace(sph=sph)
         L, d = base.tank.length, base.liquid.fill_depth
         m0 = linear.rigid_mass(base.liquid.rho * L * d, L, d)
         for mass in MASSES:
             scene = base.replace(body={"mass": mass})
-            for m_a in (0.0, m0):
-                solver = MonolithicSolver.from_scene(scene, added_mass=m_a)
+            for factor in (0.0, TANK_STEP_FACTOR):
+                solver = MonolithicSolver.from_scene(scene, tank_step_factor=factor)
+                w_dt = solver.tank_wall_omega * solver.liquid.stable_dt()
                 r = simulate_coupled(scene, duration=args.duration, solver=solver)
                 outcome = f"stable to {args.duration:g} s" if r.success else r.message
-                rows.append(f"| {label} | {m0:.0f} | {mass:g} | {m0 / mass:.2f} | {m_a:.0f} | {outcome} | "
-                            f"{r.steps} | {r.wall_time:.1f} |")
+                limit = "off" if factor == 0.0 else f"omega_w dt <= {factor:g}"
+                rows.append(f"| {label} | {m0:.0f} | {mass:g} | {m0 / mass:.2f} | {w_dt:.2f} | {limit} "
+                            f"| {outcome} | {r.steps} | {r.wall_time:.1f} |")
                 print(rows[-1], flush=True)
     text = "# Explicit monolithic coupling at the extremes (500 N push)\n\n" + "\n".join(rows) + "\n"
     Path(args.out).mkdir(parents=True, exist_ok=True)

@@ -17,8 +17,17 @@ So the tank's acceleration in the liquid's inertial terms is the one of the same
 (no lag): the paper's section 2.3 elimination is exact here because the slosh load has no
 direct dependence on the tank's acceleration (hydrostatic ghosts use gravity only, SPEC §4).
 The scheme is explicit, so it has an acoustic stability limit of its own as the tank gets
-light (the liquid's wall layer reacts within one step): see the stability notes in the
-README.
+light: the tank rattles against the liquid's wall layer, a spring of stiffness about
+rho0 c0^2 (wetted wall length) / dx (the pressure of the first layer, eq. 12, compressed
+by the tank's displacement), at omega_w = sqrt(k_w / m_tank), and the explicit exchange
+(the tank's acceleration at t_n+1 from the liquid's state that its acceleration at t_n
+produced) grows when omega_w dt is not small. :func:`tank_wall_frequency` computes
+omega_w for the joint's free motions; :meth:`MonolithicSolver.stable_dt` keeps
+omega_w dt <= ``tank_step_factor`` (default :data:`TANK_STEP_FACTOR`) besides the
+liquid's own limits, which costs nothing until the tank is light (benchmarks/
+extremes_monolithic.py measures where and what it costs). An added-mass relaxation of the
+tank's acceleration cannot replace it: on this mode it lags and destabilises (measured,
+and in the two-line leapfrog analysis of a mass on a spring).
 """
 
 from __future__ import annotations
@@ -79,6 +88,46 @@ class BodySpec:
         return RigidBody(params, [self.x0, self.y0, self.phi0])
 
 
+#: the largest omega_w dt of the tank-wall mode that the monolithic step allows. Measured
+#: on tank A's liquid (2000 kg/m, dx = 0.1 m, 500 N, 1.5 s): omega_w dt = 0.59 and 0.68
+#: diverge after 1.3 s and 1.15 s, 0.34 is stable; 0.25 leaves a margin.
+TANK_STEP_FACTOR = 0.25
+
+
+def wall_stiffness(cfg) -> np.ndarray:
+    """diag(k_x, k_y, k_phi) of the liquid's wall layer against the tank's rigid motion
+    about its centre of mass C (N/m^2, N/m^2, N m per unit width): a wall displacement
+    u_n normal to a wetted wall compresses the first layer by u_n / dx, so the pressure
+    changes by rho0 c0^2 u_n / dx (eq. 12 linearised) over the wetted length. Side walls
+    wetted to the fill depth d, the floor over its length L; in rotation the normal
+    displacement is phi times the distance along the wall from C."""
+    k = cfg.rho0 * cfg.c0 * cfg.c0 / cfg.dx
+    d, L, xc, yc = cfg.fill_depth, cfg.length, cfg.cm_x, cfg.cm_y
+    side_phi = ((d - yc) ** 3 + yc ** 3) / 3.0          # int_0^d (y - y_C)^2 dy
+    floor_phi = ((L - xc) ** 3 + xc ** 3) / 3.0         # int_0^L (x - x_C)^2 dx
+    return np.diag([2.0 * k * d, k * L, k * (2.0 * side_phi + floor_phi)])
+
+
+def tank_wall_frequency(body: RigidBody, cfg, state: "RigidBodyState", t: float = 0.0) -> float:
+    """omega_w (rad/s): the highest frequency of the tank's free motions (the null space
+    of the constraint Jacobian) on the wall-layer springs of :func:`wall_stiffness`, with
+    the liquid held still (its inertia much larger than the tank's in the cases that
+    matter)."""
+    jac = body.constraint.jacobian(state.q, t)
+    if jac.shape[0] == 0:
+        basis = np.eye(3)
+    else:
+        _, sv, vt = np.linalg.svd(jac)
+        rank = int(np.sum(sv > 1e-12 * max(1.0, sv[0])))
+        basis = vt[rank:].T
+    if basis.shape[1] == 0:
+        return 0.0
+    m_red = basis.T @ body.params.mass_matrix @ basis
+    k_red = basis.T @ wall_stiffness(cfg) @ basis
+    lam = np.linalg.eigvals(np.linalg.solve(m_red, k_red))
+    return float(np.sqrt(np.max(np.real(lam))))
+
+
 def _kinematics(q, qd, qdd) -> Kinematics:
     return Kinematics(float(q[0]), float(q[1]), float(q[2]), float(qd[0]), float(qd[1]), float(qd[2]),
                       float(qdd[0]), float(qdd[1]), float(qdd[2]))
@@ -95,8 +144,12 @@ class MonolithicSolver:
     """
 
     def __init__(self, liquid: SPHSolver, body: RigidBody, state: RigidBodyState, load,
-                 added_mass: float = 0.0):
+                 added_mass: float = 0.0, tank_step_factor: float = TANK_STEP_FACTOR):
         self.liquid = liquid
+        check_finite("tank_step_factor", tank_step_factor)
+        if tank_step_factor < 0.0:
+            raise ParameterError(f"tank_step_factor = {tank_step_factor!r} must be >= 0 "
+                                 "(0: no limit from the tank-wall mode)")
         #: preconditioner (issue 7): with m_a > 0 the tank's acceleration solves
         #: (M + M_a) q''_{n+1} = F_L + F_E + M_a q''_n, M_a = m_a diag(1, 1, r_g^2), a
         #: relaxation whose fixed point is the explicit update (so the physics is the same)
@@ -116,6 +169,10 @@ class MonolithicSolver:
                 f"the tank's initial state q = {state.q.tolist()}, q' = {state.qd.tolist()} violates its "
                 f"joint's constraints (consistent: q' = {proj.state.qd.tolist()})")
         self.state = proj.state
+        #: omega_w of the tank-wall mode and the step limit it sets (module docstring)
+        self.tank_wall_omega = tank_wall_frequency(body, liquid.cfg, self.state, liquid.time)
+        self.tank_dt = (tank_step_factor / self.tank_wall_omega
+                        if tank_step_factor > 0.0 and self.tank_wall_omega > 0.0 else math.inf)
         self.load = load
         self.time = liquid.time
         self.reaction = np.zeros(3)
@@ -126,7 +183,8 @@ class MonolithicSolver:
         self.liquid.reframe(_kinematics(self.state.q, self.state.qd, self.qdd))
 
     @classmethod
-    def from_scene(cls, scene: Scene, added_mass: float = 0.0) -> "MonolithicSolver":
+    def from_scene(cls, scene: Scene, added_mass: float = 0.0,
+                   tank_step_factor: float = TANK_STEP_FACTOR) -> "MonolithicSolver":
         spec = BodySpec.from_scene(scene)
         body = spec.rigid_body(scene.liquid.gravity)
         push = HarmonicPush(spec.push_amplitude, spec.push_omega)
@@ -136,7 +194,8 @@ class MonolithicSolver:
         a_max = abs(spec.push_amplitude) / (spec.mass + m_liq)
         cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=a_max)
         liquid = SPHSolver(cfg, kinematics=_kinematics(state.q, state.qd, np.zeros(3)))
-        return cls(liquid, body, state, push, added_mass=added_mass)
+        return cls(liquid, body, state, push, added_mass=added_mass,
+                   tank_step_factor=tank_step_factor)
 
     # -- the coupling --------------------------------------------------------------------
     def slosh_load(self, phi: float | None = None) -> np.ndarray:
@@ -200,7 +259,8 @@ class MonolithicSolver:
         return dqd
 
     def stable_dt(self) -> float:
-        return self.liquid.stable_dt()
+        """The liquid's step limit (SPEC §2) and the tank-wall mode's (module docstring)."""
+        return min(self.liquid.stable_dt(), self.tank_dt)
 
     def advance_to(self, t_target: float) -> int:
         """Step until ``t_target`` exactly (last step shortened); health checks each step."""

@@ -167,3 +167,27 @@ def test_pendulum_constraint_holds(pendulum_run):
     # the projection keeps the tank's centre of mass 1 m from the pivot to round-off
     *_, radius = pendulum_run
     assert np.max(np.abs(radius - 1.0)) < 1e-10
+
+
+def test_light_tank_is_stable_with_the_tank_wall_step_limit():
+    # Tank A's liquid (2000 kg/m) in a 10 kg/m tank pushed by 500 N, dx = 0.1 m. The tank
+    # rattles against the wall layer at omega_w = sqrt(k_w / m) ~ 1400 rad/s; at the
+    # liquid's own step (omega_w dt = 1.2) the explicit exchange diverges within 0.2 s;
+    # with omega_w dt <= 0.25 it runs, and the total momentum still equals the impulse.
+    scene = load_scene("paper-c-heavy-500N-1000kg").replace(sph={"dx": 0.1}, body={"mass": 10.0})
+    off = simulate_coupled(scene, duration=0.5,
+                           solver=MonolithicSolver.from_scene(scene, tank_step_factor=0.0))
+    assert not off.success and "rho" in off.message
+    mono = MonolithicSolver.from_scene(scene)
+    assert mono.tank_wall_omega * mono.liquid.stable_dt() > 1.0
+    on = simulate_coupled(scene, duration=1.5, solver=mono)
+    assert on.success, on.message
+    T = on.table
+    assert np.max(np.abs(T["total_px"] - T["applied_impulse"])) < 1e-11 * np.max(np.abs(T["applied_impulse"]))
+    # and the physics is the linear mechanical model's (0.25 m/s^2: small amplitude): the
+    # part that sloshing adds to the velocity, half of the rigid model's velocity for so
+    # light a tank, follows it in phase and in amplitude to 10 % (10 x 10 particles)
+    refs = coupled_references(scene, T["time"], on.liquid_mass)
+    dv_sph, dv_lin = T["vx"] - refs["vx_rigid"], refs["vx_linear"] - refs["vx_rigid"]
+    assert np.corrcoef(dv_sph, dv_lin)[0, 1] > 0.99
+    assert np.max(np.abs(dv_sph)) == pytest.approx(np.max(np.abs(dv_lin)), rel=0.10)
