@@ -106,8 +106,22 @@ def main(argv=None) -> int:
         print(f"{name}: sweep took {took:.0f} s wall on {args.workers} workers; wrote {folder}", flush=True)
         tables.append(res["table"] + f"\n{n_pts} points, {len(failed)} failed; sweep {took:.0f} s wall on "
                       f"{args.workers} workers. Every point: `{folder.relative_to(ROOT) if folder.is_relative_to(ROOT) else folder}/tradeoff.md`.\n")
-    (out.parent / "tradeoff.md").write_text("# Trade study (benchmarks/tradeoff.py)\n\n" + "\n".join(tables))
+    write_summary(out, {name: text for name, text in zip(args.scenes.split(","), tables)})
     return 0
+
+
+def write_summary(out: Path, fresh: dict) -> Path:
+    """benchmarks/results/tradeoff.md: each scene's recommendation table, this run's where
+    it ran the scene, else the one in the scene's folder (from an earlier run)."""
+    parts = []
+    for folder in sorted(p for p in out.iterdir() if (p / "tradeoff.md").exists()):
+        text = fresh.get(folder.name)
+        if text is None:
+            text = (folder / "tradeoff.md").read_text().split("| id |")[0].rstrip() + "\n"
+        parts.append(text)
+    path = out.parent / "tradeoff.md"
+    path.write_text("# Trade study (benchmarks/tradeoff.py)\n\n" + "\n".join(parts))
+    return path
 
 
 if __name__ == "__main__":
