@@ -89,11 +89,13 @@ def test_local_cluster_of_two_processes(tmp_path):
     marks = tmp_path / "marks"
     marks.mkdir()
     pts = [dict(p, marks=str(marks)) for p in _points()]
-    run_sweep(count_and_square, pts[:1], out, n_workers=2, progress=False)
+    run_sweep(count_and_square, pts[:1], out, scheduler="sync", progress=False)  # done before
+    (marks / "0.mark").unlink()
     rows = run_sweep(count_and_square, pts, out, n_workers=2, progress=False, resume=True)
     _check_rows(rows)
-    assert sorted(m.name for m in marks.iterdir()) == ["0.mark", "1.mark", "10.mark", "2.mark"]
-    assert all(r["pid"] != os.getpid() for r in rows if r["status"] == "ok")  # ran in workers
+    assert sorted(m.name for m in marks.iterdir()) == ["1.mark", "10.mark", "2.mark"]
+    pids = {r["pid"] for r in rows if r["status"] == "ok" and r["point_id"] != 0}
+    assert os.getpid() not in pids  # ran in the worker processes
     _check_rows(sorted(read_rows(out), key=lambda r: r["point_id"]))
 
 
