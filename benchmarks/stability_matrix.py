@@ -9,19 +9,23 @@ Schemes: the monolithic solver (``slosh_fmu.monolithic``) and the masters over t
 - communication step H = 1e-4, 1e-3, 0.01, 0.05 s (case C, 30 N, 100 kg/m);
 - violent sloshing: case B's tank (L = 0.96 m, d = 0.192 m) with the lid lowered to 0.5 m,
   pushed at 1.038 omega_1 with the force that moves the frozen system by D = 0.05 m; and a
-  70 % fill pushed at its omega_1 (D = 0.02 m);
+  70 % fill pushed at its omega_1 (D = 0.02 m); both with the scene's inviscid paper
+  settings and again with Monaghan AV 0.05, delta-SPH 0.1, c0 = 25 m/s;
 - fill depth 5 %, 25 %, 50 %, 95 % of the tank height (case C, 30 N, 100 kg/m);
 - the pendulum scene released from 80 degrees (clean preset, c0 = 30 m/s).
 
 A run is *unstable* when it stops (a step check fails in the liquid or the master cannot
-continue) or when its error against the monolithic run of the same condition exceeds 100 %
-of the signal (the explicit added-mass instability can grow without tripping a check in a
-short run). The error is max |s - s_mono| / max |s_mono| over the common output times,
-s = vx (prismatic joint) or omega (pendulum). For the monolithic solver the cell gives the
-liquid's largest density error max |rho/rho0 - 1| instead.
+continue) or when its momentum balance is off by more than 100 % (the explicit added-mass
+instability can grow without tripping a check in a short run); for the pendulum, which has
+no such balance, when its error against the monolithic run exceeds 100 %. The error is
+max |s - s_mono| / max |s_mono| over the common output times, s = vx (prismatic joint) or
+omega (pendulum). For the monolithic solver the cell gives the liquid's largest density
+error max |rho/rho0 - 1| instead.
 
 The points run as a sweep (``slosh_fmu.sweep.run_sweep``: Dask, one task per point, rows
-appended to the CSV as they finish; ``--workers 0`` runs them in this process).
+appended to the CSV as they finish; ``--workers 0`` runs them in this process). Each cell
+also gives the momentum balance max |P - J| / max |J| (P = m_tank vx + liquid_px, J the
+push's impulse: an independent reference for the prismatic cases).
 
     python benchmarks/stability_matrix.py [--workers 2] [--out benchmarks/results] [--only GROUPS]
 
@@ -82,6 +86,12 @@ def conditions() -> list[dict]:
                     scene="pendulum", sph={"dx": 0.02, "preset": "clean", "sound_speed": 30.0},
                     body={"phi0": phi0, "x0": math.sin(phi0), "y0": 1.0 - math.cos(phi0),
                           "omega0": 0.0, "vx0": 0.0}, H=H_DEFAULT, duration=1.0))
+    # the violent cases again with the settings a breaking wave needs (paper case C at
+    # 500 N: Monaghan AV 0.05, delta-SPH 0.1, c0 = 25 m/s); the paper's inviscid settings
+    # above blow up the density at the lid impact whatever the scheme
+    clean = {"dx": 0.048, "artificial_viscosity": 0.05, "delta_sph": 0.1, "sound_speed": 25.0}
+    for c in [c for c in out if c["group"] == "violent"]:
+        out.append(dict(c, group="violent (AV+delta-SPH)", sph=clean))
     for i, c in enumerate(out):
         c["condition_id"] = i
     return out
@@ -142,16 +152,36 @@ def relative_error(ref, run, signal) -> float:
     return float(np.max(np.abs(b - a))) / scale if scale > 0 else math.nan
 
 
-def cell(row, err) -> str:
-    if not row.get("success") or row.get("status") != "ok":
+def momentum_error(point, run) -> float:
+    """max |P - J| / max |J| for a tank on the frictionless floor (joint prismatic-x):
+    P = m vx + liquid_px the system's momentum along x, J = F0 (1 - cos(W t)) / W the
+    push's impulse (an independent reference: nothing else acts along x)."""
+    if run is None or run.size < 2:
+        return math.nan
+    spec = make_scene(point).body
+    if spec.get("joint", "prismatic-x") != "prismatic-x":
+        return math.nan
+    f0, w, m = spec.get("push_amplitude", 0.0), spec.get("push_omega", math.pi), spec["mass"]
+    t = np.atleast_1d(run["time"])
+    p = m * np.atleast_1d(run["vx"]) + np.atleast_1d(run["liquid_px"])
+    j = f0 * (1.0 - np.cos(w * t)) / w
+    return float(np.max(np.abs(p - j)) / np.max(np.abs(j))) if np.max(np.abs(j)) > 0 else math.nan
+
+
+def cell(row, err, mom) -> str:
+    """unstable: the run stopped, or its momentum balance (or, without one, its error
+    against the monolithic run) is off by more than 100 %."""
+    if str(row.get("success")) != "True" or row.get("status") != "ok":   # CSV: 'True'/'False'
         return f"**unstable**: stops at {float(row.get('t_last') or 0):.3g} s"
+    bad = mom > 1.0 if not math.isnan(mom) else err > 1.0
+    parts = []
     if row["scheme"] == "monolithic":
-        return f"stable (density err {row['density_error_max']:.2g})"
-    if math.isnan(err):
-        return "stable (no reference)"
-    if err > 1.0:
-        return f"**unstable**: err {err:.2g}"
-    return f"stable, err {err:.2g}"
+        parts.append(f"density {row['density_error_max']:.2g}")
+    elif not math.isnan(err):
+        parts.append(f"err {err:.2g}")
+    if not math.isnan(mom):
+        parts.append(f"mom {mom:.1g}")
+    return ("**unstable**: " if bad else "stable: ") + ", ".join(parts)
 
 
 def main(argv=None) -> None:
@@ -163,6 +193,8 @@ def main(argv=None) -> None:
     ap.add_argument("--out", default="benchmarks/results")
     ap.add_argument("--only", default="", help="comma-separated groups to run")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--table-only", action="store_true",
+                    help="rebuild the table from the CSV and the saved series, run nothing")
     ap.add_argument("--work", default="", help="folder for the FMUs and the runs' time series "
                     "(default: a new temporary folder; give the same one with --resume)")
     args = ap.parse_args(argv)
@@ -171,7 +203,8 @@ def main(argv=None) -> None:
     series_dir = work / "series"
     series_dir.mkdir(parents=True, exist_ok=True)
     fmu_dir = str((work / "fmus").resolve())
-    ensure_fmus(fmu_dir)
+    if not args.table_only:
+        ensure_fmus(fmu_dir)
     conds = conditions()
     if args.only:
         keep = set(args.only.split(","))
@@ -189,11 +222,15 @@ def main(argv=None) -> None:
                      series=str((series_dir / f"{pid:04d}.csv").resolve()))
             points.append(p)
     t0 = time.perf_counter()
-    rows = run_sweep(run_point, points, out / "stability_matrix.csv",
-                     scheduler="sync" if args.workers == 0 else None,
-                     n_workers=args.workers or None, progress=False,
-                     columns=["condition_id", "group", "label", "scheme", "H", "duration"],
-                     resume=args.resume)
+    if args.table_only:
+        from slosh_fmu.sweep import read_rows
+        rows, points = read_rows(out / "stability_matrix.csv"), []
+    else:
+        rows = run_sweep(run_point, points, out / "stability_matrix.csv",
+                         scheduler="sync" if args.workers == 0 else None,
+                         n_workers=args.workers or None, progress=False,
+                         columns=["condition_id", "group", "label", "scheme", "H", "duration"],
+                         resume=args.resume)
     wall = time.perf_counter() - t0
     by = {(r["condition_id"], r["scheme"]): r for r in rows}
     ref_of = {}
@@ -205,31 +242,40 @@ def main(argv=None) -> None:
         ref_of[c["condition_id"]] = cid
     lines = ["| group | condition | " + " | ".join(SCHEMES) + " |",
              "|---|---|" + "---|" * len(SCHEMES)]
-    for c in conds:
+    for c in conditions():
+        if not any(k[0] == c["condition_id"] for k in by):
+            continue
         signal = "omega" if c["scene"] == "pendulum" else "vx"
         ref_row = by.get((ref_of[c["condition_id"]], "monolithic"))
-        ref = _series(ref_row["series"]) if ref_row and ref_row.get("success") else None
+        ref = _series(ref_row["series"]) if ref_row and str(ref_row.get("success")) == "True" else None
         cells = []
         for scheme in SCHEMES:
             row = by.get((c["condition_id"], scheme))
             if row is None:
                 cells.append("(monolithic has no H)" if scheme == "monolithic" else "—")
                 continue
-            err = relative_error(ref, _series(row["series"]), signal) if scheme != "monolithic" else math.nan
-            row["error"] = err
-            cells.append(cell(row, err))
+            run = _series(row["series"])
+            err = relative_error(ref, run, signal) if scheme != "monolithic" else math.nan
+            mom = momentum_error(c, run)
+            cells.append(cell(row, err, mom))
         dx = (c.get("sph") or {}).get("dx")
         lines.append(f"| {c['group']} | {c['label']} (dx {dx:g} m, {c['duration']:g} s, "
                      f"H {c['H']:g} s) | " + " | ".join(cells) + " |")
     text = ("# Stability matrix (issue 7)\n\n"
-            f"{len(points)} runs in {wall:.0f} s wall on {args.workers or 1} worker(s). Error: "
+            + (f"{len(rows)} runs (table rebuilt from the CSV). " if args.table_only else
+               f"{len(rows)} runs ({len(points)} in this call, {wall:.0f} s wall on "
+               f"{args.workers or 1} worker(s)). ")
+            + "Error: "
             "max |s - s_mono| / max |s_mono| (s = vx, pendulum omega) against the monolithic "
-            "run of the same condition; unstable = the run stops, or error > 1.\n\n"
+            "run of the same condition; mom: the momentum balance max |P - J| / max |J| "
+            "(tank + liquid momentum against the push's impulse); density: the monolithic "
+            "run's max |rho/rho0 - 1|. Unstable = the run stops, or mom (where there is no "
+            "momentum balance: err) > 1.\n\n"
             + "\n".join(lines) + "\n")
     (out / "stability_matrix.md").write_text(text)
     print(text)
     for r in rows:
-        if not r.get("success"):
+        if str(r.get("success")) != "True":
             print(f"[{r['point_id']}] {r['label']} / {r['scheme']}: {r.get('message') or r.get('error')}")
 
 
