@@ -82,15 +82,28 @@ def realtime(quick: bool) -> list[dict]:
         if sph:
             scene = scene.replace(sph=sph)
         fn(scene, duration=min(dur, 0.05))  # compile outside the timing
-        w0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         r = fn(scene, duration=dur)
-        wall = time.perf_counter() - w0
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
         rows.append({"case": label, "scene": name, "dx": scene.sph.dx, "kernel": scene.sph.kernel,
                      "particles": r.particle_count, "steps": r.steps, "simulated": dur, "wall": wall,
-                     "rtf": wall / dur, "ok": r.success})
-        print(f"  case {label}: {wall:.1f} s wall for {dur} s ({wall / dur:.2f} s per s), {r.particle_count} particles, "
+                     "cpu": cpu, "rtf": wall / dur, "ok": r.success})
+        print(f"  case {label}: {wall:.1f} s wall, {cpu:.1f} s CPU for {dur} s ({wall / dur:.2f} s per s), {r.particle_count} particles, "
               f"{r.steps} steps", flush=True)
     return rows
+
+
+def realtime_table(rt) -> list[str]:
+    L = ["## Real-time factors (whole runs, default threads, wall time)", "",
+          "| case | scene | dx (mm) | kernel | particles | steps | simulated (s) | wall (s) | CPU (s) | "
+          "wall / simulated | CPU / simulated | completed |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rt:
+        L.append(f"| {r['case']} | {r['scene']} | {1e3 * r['dx']:g} | {r['kernel']} | {r['particles']} | "
+                 f"{r['steps']} | {r['simulated']:g} | {r['wall']:.1f} | {r['cpu']:.1f} | {r['rtf']:.2f} | "
+                 f"{r['cpu'] / r['simulated']:.2f} | "
+                 f"{'yes' if r['ok'] else 'no'} |")
+    L.append("")
+    return L
 
 
 def plot(points, path: Path) -> None:
@@ -124,11 +137,22 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--no-realtime", action="store_true")
+    ap.add_argument("--realtime-only", action="store_true", help="only the real-time runs (scaling_realtime.md)")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
     started = time.strftime("%Y-%m-%d %H:%M")
     nb.set_num_threads(1)
+    if args.realtime_only:
+        nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
+        rt = realtime(args.quick)
+        L = ["# Real-time factors", "", f"`python benchmarks/scaling.py {' '.join(argv)}`".replace(" `", "`"), "",
+             f"{started}; load average {load0[0]:.2f} at start, {os.getloadavg()[0]:.2f} at end.", ""]
+        L += realtime_table(rt)
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "scaling_realtime.md").write_text("\n".join(L) + "\n")
+        print("\n".join(L))
+        return 0
     targets = (1000, 3000, 10000, 30000) if args.quick else (1000, 3000, 10000, 30000, 100000)
     points = []
     for nt in targets:
@@ -162,14 +186,7 @@ def main(argv=None) -> int:
           f"particles: N^{slope:.2f} (expected N^1.5 at a flat cost per particle-step).", "",
           "![scaling](scaling.png)", ""]
     if rt:
-        L += ["## Real-time factors (whole runs, default threads, wall time)", "",
-              "| case | scene | dx (mm) | kernel | particles | steps | simulated (s) | wall (s) | "
-              "wall / simulated | completed |", "|---|---|---|---|---|---|---|---|---|---|"]
-        for r in rt:
-            L.append(f"| {r['case']} | {r['scene']} | {1e3 * r['dx']:g} | {r['kernel']} | {r['particles']} | "
-                     f"{r['steps']} | {r['simulated']:g} | {r['wall']:.1f} | {r['rtf']:.2f} | "
-                     f"{'yes' if r['ok'] else 'no'} |")
-        L.append("")
+        L += realtime_table(rt)
     text = "\n".join(L)
     (args.out / "scaling.md").write_text(text + "\n")
     print(text)

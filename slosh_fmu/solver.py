@@ -173,6 +173,37 @@ def _max_sq(ax, ay):
 
 
 @nb.njit(cache=True)
+def _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height):
+    """:meth:`SPHSolver.check_health`'s per-particle checks in one pass: non-finite
+    counts of (x, y, vx, vy, rho, ax, ay), max |rho/rho0 - 1| (meaningful when all are
+    finite), particles outside the tank."""
+    bad = np.zeros(7, np.int64)
+    err = 0.0
+    outside = 0
+    for i in range(x.shape[0]):
+        if not np.isfinite(x[i]):
+            bad[0] += 1
+        if not np.isfinite(y[i]):
+            bad[1] += 1
+        if not np.isfinite(vx[i]):
+            bad[2] += 1
+        if not np.isfinite(vy[i]):
+            bad[3] += 1
+        if not np.isfinite(rho[i]):
+            bad[4] += 1
+        if not np.isfinite(ax[i]):
+            bad[5] += 1
+        if not np.isfinite(ay[i]):
+            bad[6] += 1
+        e = abs(rho[i] / rho0 - 1.0)
+        if e > err:
+            err = e
+        if x[i] < 0.0 or x[i] > length or y[i] < 0.0 or y[i] > height:
+            outside += 1
+    return bad, err, outside
+
+
+@nb.njit(cache=True)
 def cell_order(x, y, xmin, ymin, cell, ncx, ncy):
     """The permutation that sorts particles by cell (cell-major, stable), and whether it
     is the identity."""
@@ -463,14 +494,15 @@ class SPHSolver:
         times c0 or an acceleration that only a blow-up gives; left alone, the stepping
         loops would crawl on and hang the host."""
         s, c = self.state, self.cfg
-        for name in ("x", "y", "vx", "vy", "rho", "ax", "ay"):
-            a = getattr(self, name) if name in ("ax", "ay") else getattr(s, name)
-            if not np.all(np.isfinite(a)):
-                raise SimulationDiverged(self.time, f"non-finite {name}", float(np.sum(~np.isfinite(a))), "count of particles")
-        err = self.density_error_max()
+        # one fused pass for the per-particle checks (the same counts and maximum)
+        bad, err, outside = _health_scan(s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay, c.rho0,
+                                         c.length, c.height)
+        for k, name in enumerate(("x", "y", "vx", "vy", "rho", "ax", "ay")):
+            if bad[k]:
+                raise SimulationDiverged(self.time, f"non-finite {name}", float(bad[k]), "count of particles")
         if err > c.density_error_limit:
             raise SimulationDiverged(self.time, "max |rho/rho0 - 1|", err, f"limit {c.density_error_limit}")
-        outside = int(np.sum((s.x < 0) | (s.x > c.length) | (s.y < 0) | (s.y > c.height)))
+        outside = int(outside)
         if outside:
             raise SimulationDiverged(self.time, "particles outside the tank", outside)
         if c.dt <= 0.0:
