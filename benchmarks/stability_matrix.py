@@ -92,6 +92,12 @@ def conditions() -> list[dict]:
     clean = {"dx": 0.048, "artificial_viscosity": 0.05, "delta_sph": 0.1, "sound_speed": 25.0}
     for c in [c for c in out if c["group"] == "violent"]:
         out.append(dict(c, group="violent (AV+delta-SPH)", sph=clean))
+    # lid impact: the same with the lid lowered to 0.3 m (case B's crest reached 0.39 m
+    # above the floor under the 0.5 m lid) and the 70 % fill pushed to D = 0.05 m
+    out.append(dict(out[-2], group="lid impact (AV+delta-SPH)",
+                    label="case B, lid 0.3 m, D = 0.05 m at 1.038 w1", tank={"height": 0.3}))
+    out.append(dict(out[-2], group="lid impact (AV+delta-SPH)", label="70 % fill, D = 0.05 m at w1",
+                    body={"push_amplitude": (100.0 + 672.0) * w_70**2 * 0.05, "push_omega": w_70}))
     for i, c in enumerate(out):
         c["condition_id"] = i
     return out
