@@ -14,7 +14,8 @@ Reported every 0.5 s: the total energy E = kinetic + potential + Tait compressio
 sloshing energy of the decay run; the volume sum m/rho and its drift; the particles lost
 (outside the tank or non-finite; must be 0); the largest density error.
 
-    python benchmarks/long_runs.py [--duration 60] [--dx 0.032] [--out benchmarks/results]
+    python benchmarks/long_runs.py [--duration 60] [--dx 0.032] [--preset inviscid|clean]
+                                   [--out benchmarks/results]
 """
 
 from __future__ import annotations
@@ -35,8 +36,17 @@ L, H_TANK, D = 0.96, 1.0, 0.192
 SURFACE_SPEED = 0.05       # m/s, the decay run's initial speed scale
 
 
-def make_solver(dx: float) -> SPHSolver:
-    sph = SPHSettings.from_dict({"dx": dx, "preset": "paper", "xsph": 0.0})
+PRESETS = {
+    # the paper's inviscid settings, XSPH off so that the energy budget can close
+    "inviscid": {"preset": "paper", "xsph": 0.0},
+    # the field's clean-pressure settings (Wendland C2, h = 1.5 dx, AV 0.01, delta-SPH 0.1):
+    # dissipative by design, the energy drift measures how much
+    "clean": {"preset": "clean"},
+}
+
+
+def make_solver(dx: float, preset: str = "inviscid") -> SPHSolver:
+    sph = SPHSettings.from_dict({"dx": dx, **PRESETS[preset]})
     return SPHSolver(sph_config(Tank(L, H_TANK), Liquid(D), sph))
 
 
@@ -61,8 +71,9 @@ def energy(solver: SPHSolver) -> float:
     return solver.kinetic_energy() + solver.potential_energy() + solver.compression_energy()
 
 
-def run(kind: str, duration: float, dx: float, every: float = 0.5) -> dict:
-    solver = make_solver(dx)
+def run(kind: str, duration: float, dx: float, every: float = 0.5,
+        preset: str = "inviscid") -> dict:
+    solver = make_solver(dx, preset)
     if kind == "decay":
         start_mode_1(solver)
     n0 = solver.state.n
@@ -89,10 +100,12 @@ def main(argv=None) -> None:
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--dx", type=float, default=0.032)
     ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--preset", choices=sorted(PRESETS), default="inviscid")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results = [run(k, args.duration, args.dx) for k in ("rest", "decay")]
+    results = [run(k, args.duration, args.dx, preset=args.preset) for k in ("rest", "decay")]
+    tag = "" if args.preset == "inviscid" else f"_{args.preset}"
     lines = ["| run | particles | simulated (s) | SPH steps | wall (s) | energy drift E(t_end) - E(0) (J/m) | "
              "max abs drift / initial KE of the decay | max KE (J/m) | KE at end / KE(0) | "
              "volume drift max abs / V0 | particles lost | max density error | outcome |",
@@ -100,7 +113,7 @@ def main(argv=None) -> None:
     ke_ref = results[1]["ke0"]
     for r in results:
         a = r["series"]
-        np.savetxt(out / f"long_run_{r['kind']}.csv", a, delimiter=",", comments="",
+        np.savetxt(out / f"long_run_{r['kind']}{tag}.csv", a, delimiter=",", comments="",
                    header="time,energy_drift,kinetic_energy,volume_drift,particles_lost,density_error_max",
                    fmt="%.10g")
         if not len(a):
@@ -112,10 +125,11 @@ def main(argv=None) -> None:
             f"{a[-1, 2] / r['ke0'] if r['ke0'] > 0 else float('nan'):.3g} | "
             f"{np.max(np.abs(a[:, 3])) / r['v0']:.2e} | {int(np.max(a[:, 4]))} | {np.max(a[:, 5]):.3g} | "
             f"{r['message'][:120]} |")
-    text = (f"# Long runs (issue 7): tank B, inviscid SPH (paper preset, XSPH off), dx = {args.dx:g} m\n\n"
+    text = (f"# Long runs (issue 7): tank B, {args.preset} SPH ({PRESETS[args.preset]}), "
+            f"dx = {args.dx:g} m\n\n"
             f"Decay run: initial kinetic energy (mode 1, surface speed {SURFACE_SPEED} m/s) "
             f"{ke_ref:.4g} J/m.\n\n" + "\n".join(lines) + "\n")
-    (out / "long_runs.md").write_text(text)
+    (out / f"long_runs{tag}.md").write_text(text)
     print(text)
 
 
