@@ -191,3 +191,22 @@ def test_light_tank_is_stable_with_the_tank_wall_step_limit():
     dv_sph, dv_lin = T["vx"] - refs["vx_rigid"], refs["vx_linear"] - refs["vx_rigid"]
     assert np.corrcoef(dv_sph, dv_lin)[0, 1] > 0.99
     assert np.max(np.abs(dv_sph)) == pytest.approx(np.max(np.abs(dv_lin)), rel=0.10)
+
+
+def test_light_tank_without_the_step_limit_is_wrong_before_it_diverges():
+    # Tank B's liquid (184 kg/m) in a 1.84 kg/m tank (m_liq / m = 100) pushed by 30 N,
+    # dx = 48 mm, 0.5 s: small amplitude, so the linear mechanical model is the reference.
+    # At the liquid's own step (omega_w dt = 0.82) the run passes every health check but
+    # the tank-wall mode corrupts the exchange: the tank's velocity comes out 3.5x the
+    # linear model's. With omega_w dt <= 0.25 it is within 5 % (measured 2.9 %).
+    scene = load_scene("paper-c-500N-100kg").replace(
+        sph={"dx": 0.048}, body={"mass": 1.843, "push_amplitude": 30.0})
+    errors = {}
+    for factor in (0.0, 0.25):
+        r = simulate_coupled(scene, duration=0.5,
+                             solver=MonolithicSolver.from_scene(scene, tank_step_factor=factor))
+        assert r.success, r.message
+        v_lin = coupled_references(scene, r.table["time"], r.liquid_mass)["vx_linear"]
+        errors[factor] = np.max(np.abs(r.table["vx"] - v_lin)) / np.max(np.abs(v_lin))
+    assert errors[0.25] < 0.05
+    assert errors[0.0] > 1.0
