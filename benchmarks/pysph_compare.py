@@ -48,7 +48,7 @@ def run_pysph(python: str, tf: float, workdir: str) -> dict:
     out = os.path.join(workdir, f"pysph_tf{tf:g}")
     cmd = [python, "-m", "pysph.examples.sloshing_tank_horizontal", "--dx", str(DX), "--tf", str(tf),
            "-d", out, "--pfreq", "1000000000", "-q"]
-    env = dict(os.environ, OMP_NUM_THREADS="1")
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
     w0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=workdir)
     wall = time.perf_counter() - w0
