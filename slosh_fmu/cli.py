@@ -34,6 +34,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--duration", type=float, default=None)
     c.add_argument("--dx", type=float, default=None)
     c.add_argument("--fmu-dir", default="dist", help="where the FMUs are (built there if missing)")
+    c.add_argument("--fidelity", default=None,
+                   help="the slosh FMU's liquid model: sph (default), linear, frozen, auto")
     c.add_argument("--no-progress", action="store_true")
     k = sub.add_parser("compare", help="monolithic against each master over a range of H")
     k.add_argument("scene")
@@ -129,8 +131,10 @@ def _cosim(args) -> int:
     scene = _coupled_scene(args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    over = {"fidelity": args.fidelity} if args.fidelity else None
     r = cosimulate(scene, master=args.master, step=args.step, duration=args.duration,
-                   fmu_dir=args.fmu_dir, extrapolation=args.extrapolation, progress=not args.no_progress)
+                   fmu_dir=args.fmu_dir, extrapolation=args.extrapolation,
+                   progress=not args.no_progress, slosh_parameters=over)
     t = r.table["time"]
     m_liq = scene.liquid.rho * scene.tank.length * scene.liquid.fill_depth
     refs = coupled_references(scene, t, m_liq)

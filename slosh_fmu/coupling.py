@@ -445,16 +445,44 @@ def fmu_parameters(scene) -> tuple[dict, dict]:
     return slosh, rigid
 
 
+def _fmu_bundle(path) -> str | None:
+    """The bundle name an FMU carries (resources/slosh_fmu_bundle.txt), or None."""
+    import zipfile
+    from .fmu_support import BUNDLE_NAME_FILE
+    try:
+        with zipfile.ZipFile(path) as z:
+            return z.read(f"resources/{BUNDLE_NAME_FILE}").decode().strip()
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+
+
+def _current_bundle(script) -> str | None:
+    """The bundle name build_fmu.py would give the package's sources now."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("_slosh_build_fmu", script)
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+        return module.bundle_name()
+    except Exception:  # a broken checkout: build as before and let the build report it
+        return None
+
+
 def ensure_fmus(fmu_dir="dist"):
     """Paths of SloshTank.fmu and RigidTank.fmu in ``fmu_dir``, built there (with the
-    project's build_fmu.py) if missing."""
+    project's build_fmu.py) if missing or if they bundle other sources than the package's
+    current ones (stale FMUs from an earlier checkout)."""
     from pathlib import Path
     d = Path(fmu_dir)
     paths = (d / "SloshTank.fmu", d / "RigidTank.fmu")
-    if not all(p.exists() for p in paths):
+    script = Path(__file__).resolve().parent.parent / "build_fmu.py"
+    stale = not all(p.exists() for p in paths)
+    if not stale and script.exists():
+        current = _current_bundle(script)
+        stale = current is not None and any(_fmu_bundle(p) != current for p in paths)
+    if stale:
         import subprocess
         import sys
-        script = Path(__file__).resolve().parent.parent / "build_fmu.py"
         if not script.exists():
             raise CouplingError(f"no FMUs in {d} and no build_fmu.py beside the package to build them")
         done = subprocess.run([sys.executable, str(script), "--out", str(d), "--no-ssd"],
@@ -466,11 +494,14 @@ def ensure_fmus(fmu_dir="dist"):
 
 def cosimulate(scene, *, master="gauss-seidel", step=0.005, duration=None, fmu_dir="dist",
                extrapolation="constant", force="mean", tol=1e-6, max_iter=30,
-               progress=False, out_csv=None, max_halvings=3) -> CosimResult:
+               progress=False, out_csv=None, max_halvings=3, slosh_parameters=None) -> CosimResult:
     """Run a coupled scene as a co-simulation of the two FMUs under ``master``; with
-    ``out_csv`` the rows are appended to that file as they are computed (:meth:`Master.run`)."""
+    ``out_csv`` the rows are appended to that file as they are computed (:meth:`Master.run`).
+    ``slosh_parameters`` override the slosh FMU's parameters from the scene (for example
+    ``{"fidelity": "linear"}``)."""
     slosh_path, rigid_path = ensure_fmus(fmu_dir)
     p_slosh, p_rigid = fmu_parameters(scene)
+    p_slosh.update(slosh_parameters or {})
     slosh = FMUComponent(slosh_path, "slosh", p_slosh)
     rigid = FMUComponent(rigid_path, "rigid", p_rigid)
     try:
