@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .solver import step_towards
+from .eos import pressure
 
 
 def nonconservative_power(liquid) -> float:
@@ -42,10 +42,9 @@ def nonconservative_power(liquid) -> float:
     evaluation (positions at the step's end, predicted velocities; the pressure from the
     density at the step's end, which differs from the predicted one by O(dt^2))."""
     s, c, r = liquid.state, liquid.cfg, liquid.rates
-    vx, vy = liquid.evaluated_velocity() if hasattr(liquid, "evaluated_velocity") else liquid._eval_v
-    b = c.rho0 * c.c0 * c.c0 / 7.0
+    vx, vy = liquid.evaluated_velocity()
     rho = s.rho
-    p_rho2 = b * ((rho / c.rho0) ** 7 - 1.0) / (rho * rho)
+    p_rho2 = pressure(rho, c.rho0, c.c0) / (rho * rho)
     return float(np.sum(s.m * (r[:, 0] * vx + r[:, 1] * vy + p_rho2 * r[:, 2])))
 
 
@@ -76,18 +75,13 @@ class EnergyLedger:
         return self.solver.liquid.total_guard - self._guard0
 
     def advance_to(self, t_target: float) -> None:
-        """Step the solver to ``t_target`` (as its own ``advance_to``), integrating P_nc."""
-        mono = self.solver
-        while mono.time < t_target - 1e-12:
-            remaining = t_target - mono.time
-            dt = step_towards(mono.stable_dt(), remaining)
-            mono.step(dt)
-            if dt == remaining:
-                mono.time = mono.liquid.time = t_target
-            mono.check_health()
-            p = nonconservative_power(mono.liquid)
-            self.work_nc += 0.5 * dt * (self._p_prev + p)
-            self._p_prev = p
+        """Step the solver to ``t_target`` (its own ``advance_to``), integrating P_nc."""
+        self.solver.advance_to(t_target, on_step=self._integrate)
+
+    def _integrate(self, dt: float) -> None:
+        p = nonconservative_power(self.solver.liquid)
+        self.work_nc += 0.5 * dt * (self._p_prev + p)
+        self._p_prev = p
 
     def sample(self) -> dict:
         e = self.energy()

@@ -262,8 +262,9 @@ class MonolithicSolver:
         """The liquid's step limit (SPEC §2) and the tank-wall mode's (module docstring)."""
         return min(self.liquid.stable_dt(), self.tank_dt)
 
-    def advance_to(self, t_target: float) -> int:
-        """Step until ``t_target`` exactly (last step shortened); health checks each step."""
+    def advance_to(self, t_target: float, on_step=None) -> int:
+        """Step until ``t_target`` exactly (last step shortened); health checks each step,
+        then ``on_step(dt)`` if given (the energy ledger's integration)."""
         steps = 0
         while self.time < t_target - 1e-12:
             remaining = t_target - self.time
@@ -272,6 +273,8 @@ class MonolithicSolver:
             if dt == remaining:
                 self.time = self.liquid.time = t_target
             self.check_health()
+            if on_step is not None:
+                on_step(dt)
             steps += 1
         return steps
 

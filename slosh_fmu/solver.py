@@ -416,6 +416,11 @@ class SPHSolver:
         self.complete(dt, kin_next)
 
     # -- loads and diagnostics -------------------------------------------------------------
+    def evaluated_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """The relative velocities at which ``rates`` were last evaluated (the predicted
+        v* of the step just taken, SPEC §2), in the current particle order."""
+        return self._eval_v
+
     def wall_load(self) -> WallLoad:
         """F'_C and M_C summed from the ghosts' forces on the fluid (SPEC §5 check)."""
         s = self.state
