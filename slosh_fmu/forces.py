@@ -249,16 +249,12 @@ def tait_pressures(rho, rho0, c0, out):
 
 
 @nb.njit(cache=True)
-def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
-    """The reference path of :func:`evaluate` (the gather loops, every pair visited from
-    both sides): same arguments, same results to round-off. The liquid's right-hand side
-    at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
-    (n, 7) array (see :func:`interactions`), and the number of ghosts made.
-
-    Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
-    together; data gathered in cell order; the strain-rate pass if mu > 0; the
-    interaction pass (threaded if ``parallel``); rates scattered back.
-    """
+def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, noslip, pp):
+    """Fluid particles and their mirror ghosts (SPEC §4) in one cell-ordered slot array:
+    Tait pressures (eq. 12), the ghosts (the lid's only near the lid), one cell sort, and
+    every slot's position, velocity, density, pressure and mass gathered in cell order.
+    Returns (n_ghost, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode):
+    slot k holds particle order[k] (ghost order[k] - n when order[k] >= n)."""
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = x.shape[0]
     p = np.empty(n)
@@ -302,6 +298,50 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
             ps[k] = gp[g]
             ms[k] = gm[g]
             ghost[k] = True
+    return ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode
+
+
+@nb.njit(cache=True)
+def slot_gradients(order, n, grad_s, gparent, gcode, noslip):
+    """Every slot's velocity gradient (nt, 4) for the viscous term (eqs. 6-7): the fluid
+    slots' own from the strain-rate pass ``grad_s``, each ghost's from its parent's by
+    :func:`ghost_velocity_gradient`."""
+    nt = order.shape[0]
+    ng = nt - n
+    grad = np.empty((n, 4))
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            grad[o, :] = grad_s[k, :]
+    ggrad = np.empty((ng, 4))
+    ghost_velocity_gradient(gparent, gcode, noslip, grad[:, 0], grad[:, 1], grad[:, 2],
+                            grad[:, 3], ggrad)
+    out = np.empty((nt, 4))
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            out[k, :] = grad[o, :]
+        else:
+            out[k, :] = ggrad[o - n, :]
+    return out
+
+
+@nb.njit(cache=True)
+def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
+    """The reference path of :func:`evaluate` (the gather loops, every pair visited from
+    both sides): same arguments, same results to round-off. The liquid's right-hand side
+    at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
+    (n, 7) array (see :func:`interactions`), and the number of ghosts made.
+
+    Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
+    together; data gathered in cell order; the strain-rate pass if mu > 0; the
+    interaction pass (threaded if ``parallel``); rates scattered back.
+    """
+    mu = pp[5]
+    n = x.shape[0]
+    ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
+        x, y, vx, vy, rho, m, length, height, noslip, pp)
+    nt = n + ng
     eps = np.zeros((nt, 3))
     if mu > 0.0:
         grad_s = np.zeros((nt, 4))
@@ -309,17 +349,9 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
             velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
         else:
             velocity_gradient_serial(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
-        grad = np.empty((n, 4))
+        gslot = slot_gradients(order, n, grad_s, gparent, gcode, noslip)
         for k in range(nt):
-            o = order[k]
-            if o < n:
-                grad[o, :] = grad_s[k, :]
-        ggrad = np.empty((ng, 4))
-        ghost_velocity_gradient(gparent, gcode, noslip, grad[:, 0], grad[:, 1], grad[:, 2],
-                                grad[:, 3], ggrad)
-        for k in range(nt):
-            o = order[k]
-            gk = grad[o] if o < n else ggrad[o - n]
+            gk = gslot[k]
             eps[k, 0] = gk[0] - gk[3]
             eps[k, 1] = gk[1] + gk[2]
             eps[k, 2] = gk[3] - gk[0]
@@ -623,55 +655,17 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
     """
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = x.shape[0]
-    p = np.empty(n)
-    tait_pressures(rho, rho0, c0, p)
-    ng = count_ghosts(x, y, length, height, rs, True)
-    gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode = make_ghosts(
-        x, y, vx, vy, rho, p, m, length, height, rs, True, noslip, gxb, gyb,
-        rho0, c0, ng)
+    ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
+        x, y, vx, vy, rho, m, length, height, noslip, pp)
     nt = n + ng
-    ax_ = np.empty(nt)
-    ay_ = np.empty(nt)
-    ax_[:n] = x
-    ax_[n:] = gx
-    ay_[:n] = y
-    ay_[n:] = gy
-    order, start = build_cells(ax_, ay_, xmin, ymin, cell, ncx, ncy)
-    xs = np.empty(nt)
-    ys = np.empty(nt)
-    vxs = np.empty(nt)
-    vys = np.empty(nt)
-    rhos = np.empty(nt)
-    ms = np.empty(nt)
     pr = np.empty(nt)
     prc = np.empty(nt)
     vol = np.empty(nt)
-    ghost = np.empty(nt, np.bool_)
     for k in range(nt):
-        o = order[k]
-        xs[k] = ax_[o]
-        ys[k] = ay_[o]
-        if o < n:
-            vxs[k] = vx[o]
-            vys[k] = vy[o]
-            rk = rho[o]
-            pk = p[o]
-            mk = m[o]
-            ghost[k] = False
-        else:
-            g = o - n
-            vxs[k] = gvx[g]
-            vys[k] = gvy[g]
-            rk = grho[g]
-            pk = gp[g]
-            mk = gm[g]
-            ghost[k] = True
-        rhos[k] = rk
-        ms[k] = mk
-        inv2 = 1.0 / (rk * rk)
-        pr[k] = pk * inv2
-        prc[k] = max(pk, 0.0) * inv2
-        vol[k] = mk / rk
+        inv2 = 1.0 / (rhos[k] * rhos[k])
+        pr[k] = ps[k] * inv2
+        prc[k] = max(ps[k], 0.0) * inv2
+        vol[k] = ms[k] / rhos[k]
     if parallel:
         bounds = column_blocks(start, ncx, ncy, SYM_BLOCKS)
     else:
@@ -683,17 +677,9 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
             gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
         else:
             gradient_sym_serial(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
-        grad = np.empty((n, 4))
+        gslot = slot_gradients(order, n, grad_s, gparent, gcode, noslip)
         for k in range(nt):
-            o = order[k]
-            if o < n:
-                grad[o, :] = grad_s[k, :]
-        ggrad = np.empty((ng, 4))
-        ghost_velocity_gradient(gparent, gcode, noslip, grad[:, 0], grad[:, 1], grad[:, 2],
-                                grad[:, 3], ggrad)
-        for k in range(nt):
-            o = order[k]
-            gk = grad[o] if o < n else ggrad[o - n]
+            gk = gslot[k]
             f = mu / (rhos[k] * rhos[k])
             emu[k, 0] = f * (gk[0] - gk[3])
             emu[k, 1] = f * (gk[1] + gk[2])
