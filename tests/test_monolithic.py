@@ -154,7 +154,8 @@ def test_pendulum_energy_budget_closes(pendulum_run):
     # changes only by the work of the terms that are not conservative pairs (the mirror
     # ghosts' hydrostatic pressure and clipping; slosh_fmu.energy, E1-E3). The budget
     # closes to the time integration's error, and that work is a small fraction of the
-    # swing energy at this resolution (it falls with dx: benchmarks/validate_coupled.py).
+    # swing energy at this resolution (6.7 %; 2.0 % at 14 mm, but 87 % at 10 mm, where the
+    # inviscid liquid's spurious flow grows: benchmarks/validate_coupled.py).
     _, mono, ledger, *_ = pendulum_run
     T = ledger.table()
     swing = np.max(T["tank_kinetic"] + T["liquid_kinetic"])
