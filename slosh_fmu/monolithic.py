@@ -155,8 +155,9 @@ class MonolithicSolver:
         #: relaxation whose fixed point is the explicit update (so the physics is the same)
         #: but which damps the one-step added-mass feedback of a light tank. It costs
         #: exact momentum exchange: the balance is then off by dt m_a (a_0 - a_n), bounded.
-        #: Measured (benchmarks/extremes_monolithic.py): with m_a = m0 it destabilises the
-        #: light-tank cases it was meant to fix; kept for that comparison, off by default.
+        #: Measured (first session): with m_a = m0 it destabilises the light-tank cases it
+        #: was meant to fix (it lags the tank-wall mode, module docstring); off by default,
+        #: the tank-wall step limit (``tank_step_factor``) is the fix.
         self.added_mass = None
         if added_mass > 0.0:
             c = liquid.cfg
