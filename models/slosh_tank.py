@@ -220,7 +220,7 @@ class SloshTank(Fmi2Slave):
                                  "the SPH steps still advance the time; step refused")
         cfg = self._setup.config
         n_est = H / (cfg.dt if cfg.dt > 0.0 else cfg.cfl * cfg.h / cfg.c0)
-        if n_est > MAX_SPH_STEPS:
+        if self._setup.fidelity in ("sph", "auto") and n_est > MAX_SPH_STEPS:
             return self._discard(f"doStep(t = {t!r}, H = {H!r}): H needs about {n_est:.3g} "
                                  f"SPH steps, more than the {MAX_SPH_STEPS:.0e} allowed per "
                                  "call; use a smaller communication step. Step refused")
