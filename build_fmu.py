@@ -32,6 +32,8 @@ MODELS = HERE / "models"
 
 #: FMU name -> slave script.
 SCRIPTS = {"SloshTank": MODELS / "slosh_tank.py", "RigidTank": MODELS / "rigid_tank.py"}
+#: The scripts' shared bootstrap (finding the bundle, the FMI boundary), shipped beside them.
+SLAVE_COMMON = MODELS / "fmu_slave.py"
 #: CoSimulation capabilities (pythonfmu's FMI2_MODEL_OPTIONS names).
 FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                    canHandleVariableCommunicationStepSize=True, needsExecutionTool=True)
@@ -156,12 +158,13 @@ def build_fmu(name: str, out: Path) -> Path:
     before = set(sys.modules)
     with tempfile.TemporaryDirectory(prefix="slosh_fmu_build_") as tmp:
         _, project_files = write_bundle(Path(tmp))
-        fmu = Path(FmuBuilder.build_FMU(SCRIPTS[name], dest=out, project_files=project_files,
+        fmu = Path(FmuBuilder.build_FMU(SCRIPTS[name], dest=out,
+                                        project_files=project_files + [SLAVE_COMMON],
                                         **FMU_OPTIONS))
     # pythonfmu imported the script and the bundle from the deleted build folder: forget
     # them, so that an FMU loaded later in this process imports its own copies.
     for mod in set(sys.modules) - before:
-        if mod.startswith("slosh_fmu_bundled_") or mod == SCRIPTS[name].stem:
+        if mod.startswith("slosh_fmu_bundled_") or mod in (SCRIPTS[name].stem, SLAVE_COMMON.stem):
             del sys.modules[mod]
     with zipfile.ZipFile(fmu) as z:
         xml = z.read("modelDescription.xml")
