@@ -13,11 +13,9 @@ import math
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
+from fmu_harness import Instance
+from fmpy import extract
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, free)
 
 from slosh_fmu import fmu_support
 from slosh_fmu.coupling import CouplingError, FMUComponent, Master, ensure_fmus
@@ -152,55 +150,6 @@ def unzipped(fmu_paths, tmp_path_factory):
             for p in fmu_paths}
 
 
-class Instance:
-    """One FMU instance over fmpy's low-level API; the log as (status, message)."""
-
-    def __init__(self, unzipdir, name="inst"):
-        md = read_model_description(unzipdir)
-        self.vars = {v.name: v for v in md.modelVariables}
-        self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-        self.messages = []
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(
-            lambda env, inst, status, cat, msg: self.messages.append((status, msg.decode())))
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=self._cb, loggingOn=True)
-
-    def text(self):
-        return "\n".join(m for _, m in self.messages)
-
-    def set(self, **values):
-        for name, value in values.items():
-            v = self.vars[name]
-            {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-             "String": self.fmu.setString}[v.type]([v.valueReference], [value])
-
-    def get(self, name):
-        v = self.vars[name]
-        return {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger}[v.type]([v.valueReference])[0]
-
-    def init(self, **values):
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.set(**values)
-        self.fmu.exitInitializationMode()
-
-    def step(self, t, h):
-        """The doStep status (OK or the status of the FMICallException)."""
-        try:
-            self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            return OK
-        except FMICallException as exc:
-            return exc.status
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-
-
 def _fmu_refuses(unzipdir, values, words):
     inst = Instance(unzipdir)
     try:
@@ -209,7 +158,7 @@ def _fmu_refuses(unzipdir, values, words):
         # pythonfmu 0.7.0 turns any exception in exitInitializationMode into fmi2Fatal:
         # the only refusal it can give there (the C++ wrapper never returns fmi2Error)
         assert err.value.status == FATAL
-        _assert_words(inst.text(), words + ["parameters refused"])
+        _assert_words(inst.log_text(), words + ["parameters refused"])
     finally:
         inst.free()
 
@@ -240,7 +189,7 @@ def test_the_host_survives_refused_instances(unzipped):
 # steps the FMUs refuse: Discard, a logged reason, the instance unchanged and usable
 # --------------------------------------------------------------------------------------
 def _outputs(inst):
-    return tuple(inst.get(n) for n in inst.outputs)
+    return tuple(inst.value(n) for n in inst.outputs)
 
 
 @pytest.mark.parametrize("inputs, h, t, words", [
@@ -258,12 +207,12 @@ def test_slosh_fmu_discards_and_stays_usable(unzipped, inputs, h, t, words):
         before = _outputs(inst)
         inst.set(**inputs)
         assert inst.step(t if t else 0.01, h) == DISCARD
-        _assert_words(inst.text(), words)
-        assert any(s == DISCARD for s, _ in inst.messages)
+        _assert_words(inst.log_text(), words)
+        assert any(s == DISCARD for s, _, _ in inst.messages)
         assert _outputs(inst) == before                   # the liquid stayed at t
         inst.set(**{k: 0.0 for k in inputs})
         assert inst.step(0.01, 0.01) == OK                 # and steps on
-        assert inst.get("particle_count") == 80
+        assert inst.value("particle_count") == 80
         assert all(math.isfinite(v) for v in _outputs(inst))
     finally:
         inst.free()
@@ -275,7 +224,7 @@ def test_absurd_acceleration_is_caught_by_a_named_check(unzipped):
         inst.init(**SLOSH)
         inst.set(ax=1e12)
         assert inst.step(0.0, 0.01) == DISCARD
-        text = inst.text()
+        text = inst.log_text()
         assert "SimulationDiverged" in text and "simulation diverged at t = " in text
         assert any(c in text for c in ("time step dt", "max |rho/rho0 - 1|", "outside the tank",
                                        "non-finite"))
@@ -292,15 +241,15 @@ def test_rigid_fmu_discards_and_stays_usable(unzipped, params, inputs, h, words)
     inst = Instance(unzipped["RigidTank"])
     try:
         inst.init(**{**RIGID, **params})
-        before = (inst.get("x"), inst.get("vx"))
+        before = (inst.value("x"), inst.value("vx"))
         inst.set(**inputs)
         assert inst.step(0.0, h) == DISCARD
-        _assert_words(inst.text(), words)
-        assert (inst.get("x"), inst.get("vx")) == before
+        _assert_words(inst.log_text(), words)
+        assert (inst.value("x"), inst.value("vx")) == before
         inst.set(**{k: 0.0 for k in inputs})
         if "max_step" not in params:
             assert inst.step(0.0, h) == OK
-            assert inst.get("vx") > 0.0
+            assert inst.value("vx") > 0.0
     finally:
         inst.free()
 

@@ -13,11 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
+from fmu_harness import Instance
+from fmpy import extract, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, free)
 
 ROOT = Path(__file__).resolve().parents[1]
 DISCARD, FATAL = 2, 4
@@ -30,48 +28,6 @@ def unzipdir(tmp_path_factory):
     subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--out", str(out),
                     "--only", "RigidTank", "--no-ssd"], check=True, capture_output=True)
     return Path(extract(str(out / "RigidTank.fmu"), unzipdir=str(tmp_path_factory.mktemp("unzip"))))
-
-
-class Instance:
-    """One FMU instance with a logger that records (status, category, message)."""
-
-    def __init__(self, unzipdir, name="tank"):
-        md = read_model_description(str(unzipdir))
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.kind = {v.name: v.type for v in md.modelVariables}
-        self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-        self.messages = []
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=self._cb, loggingOn=True)
-
-    def _log(self, env, instance, status, category, message):
-        self.messages.append((status, (category or b"").decode(), (message or b"").decode()))
-
-    def log_text(self):
-        return "\n".join(m for _, _, m in self.messages)
-
-    def set(self, **values):
-        for name, value in values.items():
-            setter = {"Real": self.fmu.setReal, "String": self.fmu.setString}[self.kind[name]]
-            setter([self.vr[name]], [value])
-
-    def get(self, *names):
-        return self.fmu.getReal([self.vr[n] for n in names])
-
-    def init(self, **values):
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.set(**values)
-        self.fmu.exitInitializationMode()
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
 
 
 def test_push_alone_matches_the_closed_form(unzipdir):
@@ -192,7 +148,7 @@ def test_wrong_variable_type_is_an_error_not_a_crash(unzipdir):
     inst = Instance(unzipdir)
     try:
         with pytest.raises(FMICallException) as err:
-            inst.fmu.setReal([inst.vr["joint"]], [1.0])
+            inst.fmu.setReal([inst.vars["joint"].valueReference], [1.0])
         assert err.value.status == FATAL and "not of type Real" in inst.log_text()
     finally:
         inst.free()

@@ -15,11 +15,9 @@ from pathlib import Path
 import numba
 import numpy as np
 import pytest
+from fmu_harness import Instance
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, free)
 
 from slosh_fmu import fmu_support
 from slosh_fmu.frame import Kinematics
@@ -61,56 +59,6 @@ def core_first():
     from slosh_fmu.solver import SPHSolver
 
     SPHSolver(sph_config(Tank(0.96, 1.0), Liquid(0.192), SPHSettings.from_dict({"dx": 0.048})))
-
-
-class Instance:
-    """One FMU instance with a logger that records (status, category, message)."""
-
-    def __init__(self, unzipdir, name="slosh"):
-        md = read_model_description(str(unzipdir))
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.kind = {v.name: v.type for v in md.modelVariables}
-        self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-        self.messages = []
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=self._cb, loggingOn=True)
-
-    def _log(self, env, instance, status, category, message):
-        self.messages.append((status, (category or b"").decode(), (message or b"").decode()))
-
-    def log_text(self):
-        return "\n".join(m for _, _, m in self.messages)
-
-    def set(self, **values):
-        for name, value in values.items():
-            setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-                      "String": self.fmu.setString}[self.kind[name]]
-            setter([self.vr[name]], [value])
-
-    def get(self, *names):
-        out = []
-        for name in names:
-            getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger}[self.kind[name]]
-            out.append(getter([self.vr[name]])[0])
-        return out
-
-    def init(self, **values):
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.set(**values)
-        self.fmu.exitInitializationMode()
-
-    def all_outputs(self):
-        return tuple(self.get(*self.outputs))
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
 
 
 def slave_in_this_process():
