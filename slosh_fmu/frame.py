@@ -53,6 +53,10 @@ def to_body(phi: float, vx: float, vy: float) -> tuple[float, float]:
     return c * vx + s * vy, -s * vx + c * vy
 
 
+#: :func:`to_body` compiled (the same arithmetic) for the solver's multi-step loop
+to_body_jit = nb.njit(cache=True)(to_body)
+
+
 def to_inertial(phi: float, vx: float, vy: float) -> tuple[float, float]:
     """A(phi) (vx, vy): body components -> inertial components."""
     c, s = math.cos(phi), math.sin(phi)

@@ -12,18 +12,30 @@ A motion is any object with ``kinematics(t) -> Kinematics`` and ``max_accel`` (t
 - :class:`Prescribed`: any user functions of time for position, velocity, acceleration.
 
 ``MOTIONS`` maps the scene names to the classes; :func:`make_motion` checks the name.
+
+The built-in motions' formulas are numba functions (:func:`motion_kinematics`, selected by
+an integer kind and a parameter array, :meth:`jit_spec`): ``kinematics(t)`` calls them from
+Python, and the solver's multi-step path (:meth:`slosh_fmu.solver.SPHSolver.advance_prescribed`)
+calls the same compiled code for every step of a batch, so both paths see the same
+kinematics bit for bit. :class:`Prescribed` (Python callables) has no such spec and is
+stepped one step at a time.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable
+
+import numba as nb
+import numpy as np
 
 from .errors import ParameterError, check_choice, check_finite, check_positive
 from .frame import Kinematics
 
 
+@nb.njit(cache=True)
 def smooth_ramp(t: float, ramp_time: float) -> tuple[float, float, float]:
     """S(t/T) = s - sin(2 pi s)/(2 pi) for s < 1, else 1, with its two time derivatives.
 
@@ -42,6 +54,7 @@ def smooth_ramp(t: float, ramp_time: float) -> tuple[float, float, float]:
     return value, rate, accel
 
 
+@nb.njit(cache=True)
 def _ramp_integral(t: float, ramp_time: float) -> tuple[float, float]:
     """The first and second time integrals of S (see :func:`smooth_ramp`) from 0 to t."""
     T = ramp_time
@@ -60,6 +73,55 @@ def _ramp_integral(t: float, ramp_time: float) -> tuple[float, float]:
     return i1, i2
 
 
+#: integer kinds of :func:`motion_kinematics` (see each class's ``jit_spec``)
+REST, SWAY_COSINE, SWAY_SINE, RAMPED_ACCELERATION, RAMPED_PITCH, RAMPED_SPIN = range(6)
+
+
+@nb.njit(cache=True)
+def motion_kinematics(kind, p, t):
+    """The built-in motions' kinematics at time ``t`` as the 9 values of
+    :class:`~slosh_fmu.frame.Kinematics` (x, y, phi, vx, vy, omega, ax, ay, alpha);
+    ``kind`` one of the integer kinds above, ``p`` the motion's parameters (``jit_spec``)."""
+    z = 0.0
+    if kind == SWAY_COSINE:  # s = s0 (1 - cos W t)
+        s0 = p[0]
+        w = p[1]
+        return (s0 * (1.0 - math.cos(w * t)), z, z, s0 * w * math.sin(w * t), z, z,
+                s0 * w * w * math.cos(w * t), z, z)
+    if kind == SWAY_SINE:  # x = D sin(w t)
+        d = p[0]
+        w = p[1]
+        return (d * math.sin(w * t), z, z, d * w * math.cos(w * t), z, z,
+                -d * w * w * math.sin(w * t), z, z)
+    if kind == RAMPED_ACCELERATION:
+        a = p[0]
+        s, _, _ = smooth_ramp(t, p[1])
+        i1, i2 = _ramp_integral(t, p[1])
+        return (a * i2, z, z, a * i1, z, z, a * s, z, z)
+    if kind == RAMPED_PITCH:
+        a = p[0]
+        s, ds, dds = smooth_ramp(t, p[1])
+        return (z, z, a * s, z, z, a * ds, z, z, a * dds)
+    if kind == RAMPED_SPIN:
+        r = p[0]
+        s, ds, _ = smooth_ramp(t, p[1])
+        i1, _ = _ramp_integral(t, p[1])
+        return (z, z, r * i1, z, z, r * s, z, z, r * ds)
+    return (z, z, z, z, z, z, z, z, z)
+
+
+class _JitMotion:
+    """Mixin of the built-in motions: ``kinematics(t)`` by :func:`motion_kinematics` with
+    the parameters of ``jit_spec()`` (as a float64 array, made once)."""
+
+    @functools.cached_property
+    def _jit_params(self) -> np.ndarray:
+        return np.array(self.jit_spec()[1], dtype=np.float64)
+
+    def kinematics(self, t: float) -> Kinematics:
+        return Kinematics(*motion_kinematics(self.jit_spec()[0], self._jit_params, float(t)))
+
+
 @dataclass(frozen=True)
 class Rest:
     """The tank at rest at the origin."""
@@ -69,9 +131,13 @@ class Rest:
     def kinematics(self, t: float) -> Kinematics:
         return Kinematics()
 
+    def jit_spec(self) -> tuple[int, tuple]:
+        """(kind, parameters) of :func:`motion_kinematics`."""
+        return REST, ()
+
 
 @dataclass(frozen=True)
-class SwayCosine:
+class SwayCosine(_JitMotion):
     """s(t) = s0 (1 - cos Omega t) along x (paper case A, SPEC §7)."""
 
     amplitude: float
@@ -81,10 +147,8 @@ class SwayCosine:
     def max_accel(self) -> float:
         return abs(self.amplitude) * self.omega**2
 
-    def kinematics(self, t: float) -> Kinematics:
-        s0, w = self.amplitude, self.omega
-        return Kinematics(x=s0 * (1.0 - math.cos(w * t)), vx=s0 * w * math.sin(w * t),
-                          ax=s0 * w * w * math.cos(w * t))
+    def jit_spec(self) -> tuple[int, tuple]:
+        return SWAY_COSINE, (self.amplitude, self.omega)
 
     def accel(self, t):
         """s''(t), vectorised over numpy arrays (for the linear references)."""
@@ -93,7 +157,7 @@ class SwayCosine:
 
 
 @dataclass(frozen=True)
-class SwaySine:
+class SwaySine(_JitMotion):
     """x(t) = D sin(omega t) along x (paper case B, SPEC §7); starts with vx = D omega."""
 
     amplitude: float
@@ -103,10 +167,8 @@ class SwaySine:
     def max_accel(self) -> float:
         return abs(self.amplitude) * self.omega**2
 
-    def kinematics(self, t: float) -> Kinematics:
-        d, w = self.amplitude, self.omega
-        return Kinematics(x=d * math.sin(w * t), vx=d * w * math.cos(w * t),
-                          ax=-d * w * w * math.sin(w * t))
+    def jit_spec(self) -> tuple[int, tuple]:
+        return SWAY_SINE, (self.amplitude, self.omega)
 
     def accel(self, t):
         import numpy as np
@@ -114,7 +176,7 @@ class SwaySine:
 
 
 @dataclass(frozen=True)
-class RampedAcceleration:
+class RampedAcceleration(_JitMotion):
     """a_x(t) = accel * S(t / ramp_time): a constant horizontal acceleration reached smoothly."""
 
     accel_x: float
@@ -124,14 +186,12 @@ class RampedAcceleration:
     def max_accel(self) -> float:
         return abs(self.accel_x)
 
-    def kinematics(self, t: float) -> Kinematics:
-        s, _, _ = smooth_ramp(t, self.ramp_time)
-        i1, i2 = _ramp_integral(t, self.ramp_time)
-        return Kinematics(x=self.accel_x * i2, vx=self.accel_x * i1, ax=self.accel_x * s)
+    def jit_spec(self) -> tuple[int, tuple]:
+        return RAMPED_ACCELERATION, (self.accel_x, self.ramp_time)
 
 
 @dataclass(frozen=True)
-class RampedPitch:
+class RampedPitch(_JitMotion):
     """phi(t) = angle * S(t / ramp_time): the tank pitched slowly about its centre of mass."""
 
     angle: float
@@ -141,13 +201,12 @@ class RampedPitch:
     def max_accel(self) -> float:
         return 0.0
 
-    def kinematics(self, t: float) -> Kinematics:
-        s, ds, dds = smooth_ramp(t, self.ramp_time)
-        return Kinematics(phi=self.angle * s, omega=self.angle * ds, alpha=self.angle * dds)
+    def jit_spec(self) -> tuple[int, tuple]:
+        return RAMPED_PITCH, (self.angle, self.ramp_time)
 
 
 @dataclass(frozen=True)
-class RampedSpin:
+class RampedSpin(_JitMotion):
     """omega(t) = rate * S(t / ramp_time): spin-up about the centre of mass."""
 
     rate: float
@@ -157,10 +216,8 @@ class RampedSpin:
     def max_accel(self) -> float:
         return 0.0
 
-    def kinematics(self, t: float) -> Kinematics:
-        s, ds, _ = smooth_ramp(t, self.ramp_time)
-        i1, _ = _ramp_integral(t, self.ramp_time)
-        return Kinematics(phi=self.rate * i1, omega=self.rate * s, alpha=self.rate * ds)
+    def jit_spec(self) -> tuple[int, tuple]:
+        return RAMPED_SPIN, (self.rate, self.ramp_time)
 
 
 @dataclass(frozen=True)
@@ -175,6 +232,10 @@ class Prescribed:
 
     def kinematics(self, t: float) -> Kinematics:
         return Kinematics(*self.position(t), *self.velocity(t), *self.acceleration(t))
+
+    def jit_spec(self) -> None:
+        """None: user callables, stepped one step at a time."""
+        return None
 
 
 MOTIONS = {

@@ -133,6 +133,16 @@ def advance_to(solver: SPHSolver, t_target: float, kinematics) -> int:
     return steps
 
 
+def advance_motion(solver: SPHSolver, t_target: float, motion) -> int:
+    """:func:`advance_to` under ``motion``: by the solver's multi-step path
+    (:meth:`~slosh_fmu.solver.SPHSolver.advance_prescribed`, the same steps and checks in
+    one compiled loop) when the motion has compiled kinematics, else step by step."""
+    steps = solver.advance_prescribed(t_target, motion)
+    if steps is None:
+        steps = advance_to(solver, t_target, motion.kinematics)
+    return steps
+
+
 def simulate(scene: Scene, *, duration: float | None = None, progress: bool = False,
              snapshot_times=None) -> RunResult:
     """Run ``scene`` under its prescribed motion; returns a :class:`RunResult`.
@@ -145,7 +155,7 @@ def simulate(scene: Scene, *, duration: float | None = None, progress: bool = Fa
     cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
     solver = SPHSolver(cfg, kinematics=motion.kinematics(0.0))
     rec = Recorder(solver, scene.probe_x, scene.tank.width)
-    return run_sampled(scene, duration, lambda t: advance_to(solver, t, motion.kinematics),
+    return run_sampled(scene, duration, lambda t: advance_motion(solver, t, motion),
                        lambda: rec.row(solver), solver, progress=progress,
                        snapshot_times=snapshot_times, extra={"config": cfg, "motion": motion})
 

@@ -32,7 +32,8 @@ from .eos import density
 from .errors import SimulationDiverged
 from .forces import PARALLEL_MIN_PARTICLES, PairParams, evaluate
 from .frame import (Kinematics, absolute_acceleration_sums, frame_terms, relative_acceleration_from_rates,
-                    to_body, to_inertial)
+                    to_body, to_body_jit, to_inertial)
+from .motion import motion_kinematics
 from .boundaries import wall_guard
 from .neighbours import build_cells, grid_for_tank
 from .scene import SPHConfig
@@ -173,6 +174,26 @@ def _max_sq(ax, ay):
 
 
 @nb.njit(cache=True)
+def _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0):
+    """:meth:`SPHSolver.stable_dt` (SPEC §2): the fixed dt if > 0, else the smallest of the
+    acoustic CFL, the force and the viscous conditions."""
+    if dt_fixed > 0.0:
+        return dt_fixed
+    vmax = math.sqrt(_max_sq(vx, vy))
+    amax = math.sqrt(_max_sq(ax, ay))
+    dt = cfl * h / (c0 + vmax)
+    if amax > 0.0:
+        dt = min(dt, force_factor * math.sqrt(h / amax))
+    if mu > 0.0:
+        dt = min(dt, 0.125 * h * h * rho0 / mu)
+    return dt
+
+
+#: :func:`step_towards` compiled (the same logic) for the multi-step loop
+_step_towards_jit = nb.njit(cache=True)(step_towards)
+
+
+@nb.njit(cache=True)
 def _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height):
     """:meth:`SPHSolver.check_health`'s per-particle checks in one pass: non-finite
     counts of (x, y, vx, vy, rho, ax, ay), max |rho/rho0 - 1| (meaningful when all are
@@ -214,6 +235,97 @@ def cell_order(x, y, xmin, ymin, cell, ncx, ncy):
             same = False
             break
     return order, same
+
+
+@nb.njit(cache=True)
+def _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_now, dt_floor):
+    """Whether :meth:`SPHSolver.check_health` passes (the same checks in the same terms):
+    ``dt_now`` is the stable step of the state, ``dt_floor`` DT_COLLAPSE times the still
+    liquid's step (negative: no collapse check, fixed dt)."""
+    bad, err, outside = _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height)
+    for k in range(bad.shape[0]):
+        if bad[k]:
+            return False
+    if err > rho_limit or outside:
+        return False
+    return not dt_now < dt_floor
+
+
+@nb.njit(cache=True)
+def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_target, step_count,
+                    resort, mkind, mpar, pp, parallel, length, height, noslip, cmx, cmy, margin,
+                    xsph, gravity, dt_fixed, cfl, h, c0, force_factor, mu, rho0, rho_limit,
+                    dt_floor):
+    """The multi-step path of :meth:`SPHSolver.advance_prescribed`: whole steps under the
+    built-in motion ``(mkind, mpar)`` (:func:`~slosh_fmu.motion.motion_kinematics`) until
+    ``t_target`` or a failed health check, in one compiled loop. Each step is the step-by-
+    step path's sequence of the same compiled kernels (stable dt and :func:`step_towards`,
+    kick/drift/guard, the cell re-sort every ``resort`` steps, :func:`evaluate` with
+    gravity's body components at phi(t + dt), eq. 9's frame terms, the second half kick,
+    time = t + dt, the health checks), so it gives the same state to round-off.
+
+    Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step count,
+    steps taken, guard reflections summed, the last step's (dt, n_ghost, n_guard, jx, jy,
+    jm) and whether the last step passed the health checks."""
+    xmin = pp[10]
+    ymin = pp[11]
+    cell = pp[12]
+    ncx = pp[13]
+    ncy = pp[14]
+    steps = 0
+    guard_total = 0
+    dt = 0.0
+    n_ghost = -1
+    n_g = 0
+    jx = 0.0
+    jy = 0.0
+    jm = 0.0
+    healthy = True
+    dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
+    while time < t_target - 1e-12:
+        remaining = t_target - time
+        dt = _step_towards_jit(dt_next, remaining)
+        t_next = t_target if dt == remaining else time + dt
+        kx, ky, kphi, kvx, kvy, kom, kax, kay, kal = motion_kinematics(mkind, mpar, t_next)
+        # first half (SPHSolver.kick_drift)
+        vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
+            x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin)
+        guard_total += n_g
+        if resort > 0 and step_count % resort == 0:
+            order, same = cell_order(x, y, xmin, ymin, cell, ncx, ncy)
+            if not same:
+                x = x[order]
+                y = y[order]
+                m = m[order]
+                vxh = vxh[order]
+                vyh = vyh[order]
+                rhoh = rhoh[order]
+                vxp = vxp[order]
+                vyp = vyp[order]
+                rhop = rhop[order]
+        gxb, gyb = to_body_jit(kphi, 0.0, -gravity)
+        ppn = (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, xmin, ymin,
+               cell, ncx, ncy)
+        rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn, parallel)
+        evx = vxp
+        evy = vyp
+        # second half (SPHSolver.complete): frame terms (eq. 9) at t + dt, second kick
+        acx, acy = to_body_jit(kphi, kax, kay)
+        ax = np.empty(x.shape[0])
+        ay = np.empty(x.shape[0])
+        relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
+                                         kom, kal, ax, ay)
+        vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
+        time = t_next
+        step_count += 1
+        steps += 1
+        dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
+        if not _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_next,
+                        dt_floor):
+            healthy = False
+            break
+    return (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
+            dt, n_ghost, n_g, jx, jy, jm, healthy)
 
 
 @dataclass
@@ -326,18 +438,9 @@ class SPHSolver:
     def stable_dt(self) -> float:
         """dt from the acoustic CFL, the force condition and the viscous condition (SPEC
         §2), or the fixed dt of the scene."""
-        c = self.cfg
-        if c.dt > 0.0:
-            return c.dt
-        s = self.state
-        vmax = math.sqrt(_max_sq(s.vx, s.vy))
-        amax = math.sqrt(_max_sq(self.ax, self.ay))
-        dt = c.cfl * c.h / (c.c0 + vmax)
-        if amax > 0.0:
-            dt = min(dt, c.force_factor * math.sqrt(c.h / amax))
-        if c.viscosity > 0.0:
-            dt = min(dt, 0.125 * c.h * c.h * c.rho0 / c.viscosity)
-        return dt
+        c, s = self.cfg, self.state
+        return _stable_dt(s.vx, s.vy, self.ax, self.ay, c.dt, c.cfl, c.h, c.c0, c.force_factor,
+                          c.viscosity, c.rho0)
 
     def kick_drift(self, dt: float, phi_next: float) -> WallLoad:
         """First half of a step: kick, drift, guard, interaction forces at t + dt.
@@ -414,6 +517,61 @@ class SPHSolver:
         """One whole step under prescribed tank kinematics at t + dt."""
         self.kick_drift(dt, kin_next.phi)
         self.complete(dt, kin_next)
+
+    def collapse_floor(self) -> float:
+        """:meth:`check_health`'s time-step floor: DT_COLLAPSE times the still liquid's step
+        (acoustic cfl h / c0, or the viscous one if smaller); -1 for a fixed dt."""
+        c = self.cfg
+        if c.dt > 0.0:
+            return -1.0
+        ref = c.cfl * c.h / c.c0
+        if c.viscosity > 0.0:
+            ref = min(ref, 0.125 * c.h * c.h * c.rho0 / c.viscosity)
+        return DT_COLLAPSE * ref
+
+    def advance_prescribed(self, t_target: float, motion) -> int | None:
+        """Step under a built-in prescribed motion until ``t_target`` exactly, many steps
+        per compiled call (the multi-step path): the same steps, to round-off, as the
+        step-by-step loop of :func:`slosh_fmu.simulate.advance_to` (stable dt, the last
+        step shortened to land on the target, :meth:`step`, time = t + dt,
+        :meth:`check_health` after every step, raising :class:`SimulationDiverged` with
+        the same time, check and value). Returns the steps taken, or None without
+        stepping if ``motion`` has no compiled kinematics (``jit_spec()`` None, e.g.
+        :class:`~slosh_fmu.motion.Prescribed`)."""
+        spec = getattr(motion, "jit_spec", None)
+        spec = spec() if spec is not None else None
+        if spec is None:
+            return None
+        if self._vh is not None:
+            raise RuntimeError("advance_prescribed between kick_drift and complete")
+        kind, params = spec
+        s, c = self.state, self.cfg
+        arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in
+                  (s.x, s.y, s.vx, s.vy, s.rho, s.m, self.ax, self.ay)]
+        evx, evy = (np.ascontiguousarray(a, dtype=np.float64) for a in self._eval_v)
+        rates = np.ascontiguousarray(self.rates, dtype=np.float64)
+        out = _advance_kernel(
+            *arrays, rates, evx, evy, float(self.time), float(t_target), int(self.step_count),
+            int(self.resort_interval), int(kind), np.array(params, dtype=np.float64),
+            self._pair_tuple(self.kin.phi), bool(self.parallel), c.length, c.height, c.noslip,
+            c.cm_x, c.cm_y, 1e-6 * c.dx, c.xsph, c.gravity, c.dt, c.cfl, c.h, c.c0,
+            c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor())
+        (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
+         dt, n_ghost, n_g, jx, jy, jm, healthy) = out
+        if steps == 0:
+            return 0
+        s.x, s.y, s.vx, s.vy, s.rho, s.m = x, y, vx, vy, rho, m
+        self.ax, self.ay, self.rates = ax, ay, rates
+        self._eval_v = (evx, evy)
+        self.time = time
+        self.step_count = step_count
+        self.total_guard += guard_total
+        self.info = StepInfo(dt=dt, n_ghost=n_ghost, n_guard=n_g, guard_jx=jx, guard_jy=jy,
+                             guard_jm=jm)
+        self.kin = motion.kinematics(time)
+        if not healthy:
+            self.check_health()  # raises with the step-by-step path's message
+        return steps
 
     # -- loads and diagnostics -------------------------------------------------------------
     def evaluated_velocity(self) -> tuple[np.ndarray, np.ndarray]:

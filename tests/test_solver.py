@@ -4,16 +4,17 @@ Reduced resolutions keep the suite fast; each tolerance says what that resolutio
 resolve. Full-size comparisons are in benchmarks/validate_core.py.
 """
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from slosh_fmu.frame import Kinematics
-from slosh_fmu.motion import RampedAcceleration, RampedPitch, RampedSpin
+from slosh_fmu.motion import RampedAcceleration, RampedPitch, RampedSpin, SwayCosine, SwaySine
 from slosh_fmu.scene import Liquid, SPHSettings, Tank, load_scene, sph_config
 from slosh_fmu.simulate import advance_to, simulate
-from slosh_fmu.solver import SPHSolver, hydrostatic_lattice
+from slosh_fmu.solver import DT_COLLAPSE, SPHSolver, hydrostatic_lattice
 
 G = 9.81
 
@@ -308,3 +309,110 @@ def test_serial_and_threaded_builds_have_their_own_cache_entries():
     for threaded, serial in pairs:
         assert threaded.targetoptions.get("parallel") and not serial.targetoptions.get("parallel")
         assert threaded.py_func.__qualname__ != serial.py_func.__qualname__
+
+
+# --------------------------------------------------------------------------------------
+# the multi-step path (SPHSolver.advance_prescribed) against the step-by-step loop
+# --------------------------------------------------------------------------------------
+def _state_arrays(s):
+    st = s.state
+    return {"x": st.x, "y": st.y, "vx": st.vx, "vy": st.vy, "rho": st.rho, "m": st.m, "ax": s.ax,
+            "ay": s.ay, "rates": s.rates, "eval_vx": s.evaluated_velocity()[0],
+            "eval_vy": s.evaluated_velocity()[1]}
+
+
+def _pair_of_solvers(motion, tank=None, **sph):
+    tank = tank or Tank(0.96, 1.0, cm_x=0.4, cm_y=0.3)
+    cfg = sph_config(tank, Liquid(0.192), SPHSettings.from_dict({"dx": 0.024, **sph}),
+                     max_accel=max(motion.max_accel, 1.0))
+    return [SPHSolver(cfg, kinematics=motion.kinematics(0.0)) for _ in range(2)]
+
+
+@pytest.mark.parametrize("motion, sph", [
+    # paper case B's sway, the paper preset (Gaussian, XSPH, inviscid)
+    (SwaySine(0.005, 4.387), {"preset": "paper"}),
+    # a pitching tank (gravity's body components change every step), AV, delta-SPH,
+    # a no-slip viscous liquid (the strain-rate pass)
+    (RampedPitch(0.3, 0.2), {"preset": "clean", "wall": "no-slip"}),
+    (SwayCosine(0.02, 12.0), {"preset": "clean", "kernel": "cubic-spline"}),
+])
+def test_multi_step_path_equals_the_step_by_step_loop(motion, sph):
+    # The multi-step path runs the same compiled kernels in the same order as
+    # simulate.advance_to's loop of SPHSolver.step (stable dt, landing exactly on each
+    # target, re-sort every 10 steps, health checks): the same particle state to
+    # round-off (allowed 1e-12 of each array's largest value; measured bit-identical)
+    # after 400-550 steps to 20 sample times.
+    ref, fast = _pair_of_solvers(motion, **sph)
+    if sph.get("wall") == "no-slip":  # a viscous liquid: the strain-rate pass runs
+        for s in (ref, fast):
+            s.cfg = dataclasses.replace(s.cfg, viscosity=0.05)
+    targets = 0.01 * np.arange(1, 21)
+    for t in targets:
+        n_ref = advance_to(ref, t, motion.kinematics)
+        n_fast = fast.advance_prescribed(t, motion)
+        assert n_fast == n_ref
+        assert fast.time == ref.time == t
+    assert ref.step_count > 300 and fast.step_count == ref.step_count
+    a, b = _state_arrays(ref), _state_arrays(fast)
+    for name in a:
+        scale = np.max(np.abs(a[name])) + 1e-300
+        assert np.max(np.abs(b[name] - a[name])) <= 1e-12 * scale, name
+    assert fast.kin == ref.kin and fast.info == ref.info and fast.total_guard == ref.total_guard
+    assert fast.stable_dt() == pytest.approx(ref.stable_dt(), rel=1e-12)
+    la, lb = ref.slosh_load(), fast.slosh_load()
+    assert lb == pytest.approx(la, rel=1e-10, abs=1e-12 * ref.liquid_mass() * G)
+
+
+def test_user_motions_take_the_step_by_step_path():
+    # a Prescribed motion (Python callables) has no compiled kinematics: advance_prescribed
+    # declines without stepping, simulate.advance_motion falls back to advance_to
+    from slosh_fmu.motion import Prescribed
+    from slosh_fmu.simulate import advance_motion
+    w = 4.0
+    motion = Prescribed(lambda t: (0.005 * math.sin(w * t), 0.0, 0.0),
+                        lambda t: (0.005 * w * math.cos(w * t), 0.0, 0.0),
+                        lambda t: (-0.005 * w * w * math.sin(w * t), 0.0, 0.0), max_accel=0.08)
+    ref, s = _pair_of_solvers(motion)
+    assert s.advance_prescribed(0.01, motion) is None and s.step_count == 0
+    assert advance_motion(s, 0.02, motion) == advance_to(ref, 0.02, motion.kinematics) > 0
+    np.testing.assert_array_equal(s.state.x, ref.state.x)
+
+
+def _diverging_pair(what):
+    """Two equal solvers whose run fails one health check a few dozen steps in."""
+    motion = SwaySine(0.005, 4.387)
+    ref, fast = _pair_of_solvers(motion, preset="clean")
+    for s in (ref, fast):
+        if what == "density":  # the start's acoustic ringing crosses this limit ~30 steps in
+            s.cfg = dataclasses.replace(s.cfg, density_error_limit=1.012 * s.density_error_max())
+        elif what == "non-finite":  # an infinite velocity: inf - inf in the sums -> NaN
+            s.state.vx[7] = math.inf
+        elif what == "dt":  # a particle at 2000 c0: dt collapses (first step)
+            s.state.vx[0] = 2.0 / DT_COLLAPSE * s.cfg.c0
+    return motion, ref, fast
+
+
+@pytest.mark.parametrize("what, check", [("density", "max |rho/rho0 - 1|"),
+                                         ("non-finite", "non-finite"),
+                                         ("dt", "time step dt (s)")])
+def test_multi_step_path_reports_a_blow_up_like_the_step_path(what, check):
+    # the same check fails at the same step, with the same time, check name and value,
+    # and the state is left as the step-by-step path leaves it
+    from slosh_fmu.errors import SimulationDiverged
+    motion, ref, fast = _diverging_pair(what)
+    errs = []
+    for s, adv in ((ref, lambda t: advance_to(ref, t, motion.kinematics)),
+                   (fast, lambda t: fast.advance_prescribed(t, motion))):
+        with pytest.raises(SimulationDiverged) as info:
+            for t in 0.01 * np.arange(1, 21):
+                adv(t)
+        errs.append(info.value)
+    e_ref, e_fast = errs
+    assert e_ref.check.startswith(check)
+    assert (e_fast.time, e_fast.check, e_fast.value, str(e_fast)) == \
+        (e_ref.time, e_ref.check, e_ref.value, str(e_ref))
+    assert f"t = {e_ref.time:.6g} s" in str(e_fast)
+    assert fast.step_count == ref.step_count and fast.time == ref.time
+    if what == "density":
+        assert ref.step_count > 10  # failed mid-batch, not on the first step
+    np.testing.assert_array_equal(fast.state.x, ref.state.x)
