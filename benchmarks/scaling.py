@@ -9,12 +9,16 @@
 2. Real-time factors (wall time / simulated time, default threads) of whole runs through
    the ordinary drivers: case B at dx = 20 mm for 15 s (``paper-b-clean``: the paper's
    own settings blow up at 5.6 s), case A as shipped (``paper-a``, 2 s) and case C
-   (``paper-c-30N-1000kg``, monolithic coupling, 10 s).
+   (``paper-c-30N-1000kg``, monolithic coupling, 10 s); ``B-paper`` is case B with the
+   paper's settings (``paper-b``: at 20 mm it stops on the density check at 6.4 s, timed
+   to there).
 
     python benchmarks/scaling.py            # both (about 6 min on 2 cores)
     python benchmarks/scaling.py --quick    # up to 3e4 particles, short real-time runs
+    python benchmarks/scaling.py --realtime-only --cases B,B-paper --threads 1 --tag after
 
-Writes ``benchmarks/results/scaling.md``, ``scaling.csv`` and ``scaling.png``.
+Writes ``benchmarks/results/scaling.md``, ``scaling.csv`` and ``scaling.png``
+(``scaling_realtime.md`` with --realtime-only, ``realtime_TAG.md`` and ``.json`` with --tag).
 """
 
 from __future__ import annotations
@@ -72,12 +76,24 @@ def point(n_target: int, repeats: int) -> dict:
             "wall_per_sim_s": step / dt}
 
 
-def realtime(quick: bool) -> list[dict]:
+#: the real-time cases: label -> (scene, sph overrides, duration, quick duration, driver)
+REALTIME_CASES = {
+    "B": ("paper-b-clean", {"dx": 0.02}, 15.0, 3.0, simulate),
+    "B-paper": ("paper-b", {"dx": 0.02}, 15.0, 3.0, simulate),  # blows up at 6.4 s (20 mm)
+    "A": ("paper-a", {}, 2.0, 0.5, simulate),
+    "C": ("paper-c-30N-1000kg", {}, 10.0, 1.0, simulate_coupled),
+}
+
+
+def realtime(quick: bool, cases=("B", "A", "C"), durations=None) -> list[dict]:
+    """Whole runs through the ordinary drivers, compiled first (a 0.05 s run outside the
+    timing); ``durations`` overrides the simulated time per case label. A run that stops
+    on a health check is timed to where it stopped (``simulated`` is then that time)."""
     rows = []
-    cases = [("B", "paper-b-clean", {"dx": 0.02}, 3.0 if quick else 15.0, simulate),
-             ("A", "paper-a", {}, 0.5 if quick else 2.0, simulate),
-             ("C", "paper-c-30N-1000kg", {}, 1.0 if quick else 10.0, simulate_coupled)]
-    for label, name, sph, dur, fn in cases:
+    durations = durations or {}
+    for label in cases:
+        name, sph, full, short, fn = REALTIME_CASES[label]
+        dur = durations.get(label, short if quick else full)
         scene = load_scene(name)
         if sph:
             scene = scene.replace(sph=sph)
@@ -85,23 +101,25 @@ def realtime(quick: bool) -> list[dict]:
         w0, c0 = time.perf_counter(), time.process_time()
         r = fn(scene, duration=dur)
         wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+        sim = dur if r.success else float(r.table["time"][-1])
         rows.append({"case": label, "scene": name, "dx": scene.sph.dx, "kernel": scene.sph.kernel,
-                     "particles": r.particle_count, "steps": r.steps, "simulated": dur, "wall": wall,
-                     "cpu": cpu, "rtf": wall / dur, "ok": r.success})
-        print(f"  case {label}: {wall:.1f} s wall, {cpu:.1f} s CPU for {dur} s ({wall / dur:.2f} s per s), {r.particle_count} particles, "
-              f"{r.steps} steps", flush=True)
+                     "particles": r.particle_count, "steps": r.steps, "simulated": sim, "wall": wall,
+                     "cpu": cpu, "rtf": wall / sim, "ok": r.success, "message": r.message,
+                     "threads": nb.get_num_threads(), "load": os.getloadavg()[0]})
+        print(f"  case {label}: {wall:.1f} s wall, {cpu:.1f} s CPU for {sim:g} s ({wall / sim:.2f} s per s), "
+              f"{r.particle_count} particles, {r.steps} steps, {r.message}", flush=True)
     return rows
 
 
-def realtime_table(rt) -> list[str]:
-    L = ["## Real-time factors (whole runs, default threads, wall time)", "",
-          "| case | scene | dx (mm) | kernel | particles | steps | simulated (s) | wall (s) | CPU (s) | "
-          "wall / simulated | CPU / simulated | completed |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+def realtime_table(rt, threads: str = "default threads") -> list[str]:
+    L = [f"## Real-time factors (whole runs, {threads}, wall time)", "",
+         "| case | scene | dx (mm) | kernel | particles | steps | simulated (s) | wall (s) | CPU (s) | "
+         "wall / simulated | CPU / simulated | completed |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rt:
         L.append(f"| {r['case']} | {r['scene']} | {1e3 * r['dx']:g} | {r['kernel']} | {r['particles']} | "
                  f"{r['steps']} | {r['simulated']:g} | {r['wall']:.1f} | {r['cpu']:.1f} | {r['rtf']:.2f} | "
                  f"{r['cpu'] / r['simulated']:.2f} | "
-                 f"{'yes' if r['ok'] else 'no'} |")
+                 f"{'yes' if r['ok'] else 'no: ' + r.get('message', '')} |")
     L.append("")
     return L
 
@@ -138,19 +156,35 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--no-realtime", action="store_true")
     ap.add_argument("--realtime-only", action="store_true", help="only the real-time runs (scaling_realtime.md)")
+    ap.add_argument("--cases", default="B,A,C",
+                    help=f"real-time cases, comma-separated, of {','.join(REALTIME_CASES)} (default B,A,C)")
+    ap.add_argument("--durations", default="",
+                    help="simulated seconds per case, e.g. 'A=1,C=2' (default: 15 s B, 2 s A, 10 s C)")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="numba threads for the real-time runs (default: all cores)")
+    ap.add_argument("--tag", default=None,
+                    help="write the real-time table to realtime_TAG.md (and .json) instead of scaling_realtime.md")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
+    cases = tuple(c for c in args.cases.split(",") if c)
+    durations = {k: float(v) for k, v in (kv.split("=") for kv in args.durations.split(",") if kv)}
     load0 = os.getloadavg()
     started = time.strftime("%Y-%m-%d %H:%M")
     nb.set_num_threads(1)
     if args.realtime_only:
-        nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
-        rt = realtime(args.quick)
+        nb.set_num_threads(args.threads or nb.config.NUMBA_NUM_THREADS)
+        rt = realtime(args.quick, cases, durations)
+        threads = f"{args.threads} thread{'s' if args.threads > 1 else ''}" if args.threads else "default threads"
         L = ["# Real-time factors", "", f"`python benchmarks/scaling.py {' '.join(argv)}`".replace(" `", "`"), "",
-             f"{started}; load average {load0[0]:.2f} at start, {os.getloadavg()[0]:.2f} at end.", ""]
-        L += realtime_table(rt)
+             f"{started}; load average {load0[0]:.2f} at start, {os.getloadavg()[0]:.2f} at end; "
+             f"package {Path(sys.modules['slosh_fmu'].__file__).parent}.", ""]
+        L += realtime_table(rt, threads)
         args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "scaling_realtime.md").write_text("\n".join(L) + "\n")
+        name = f"realtime_{args.tag}" if args.tag else "scaling_realtime"
+        (args.out / f"{name}.md").write_text("\n".join(L) + "\n")
+        if args.tag:
+            import json
+            (args.out / f"{name}.json").write_text(json.dumps(rt, indent=1) + "\n")
         print("\n".join(L))
         return 0
     targets = (1000, 3000, 10000, 30000) if args.quick else (1000, 3000, 10000, 30000, 100000)
@@ -161,7 +195,7 @@ def main(argv=None) -> int:
         print(f"N = {p['n']}: {p['us_per_particle_step']:.3f} us/p-step, dt = {p['dt']:.2e} s, "
               f"{p['wall_per_sim_s']:.1f} s per simulated s", flush=True)
     nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
-    rt = [] if args.no_realtime else realtime(args.quick)
+    rt = [] if args.no_realtime else realtime(args.quick, cases, durations)
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "scaling.csv", "w") as f:
         f.write("dx,particles,dt,step_s,us_per_particle_step,wall_per_simulated_s\n")

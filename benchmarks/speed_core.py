@@ -24,10 +24,18 @@ Wendland C2 kernel (support 2h) and the paper's Gaussian (support 3h), both at h
    near the lid), the ghost-load diagnostic — and what the optional terms (AV, delta-SPH)
    and the periodic cell re-sort cost, on the same state.
 
-    python benchmarks/speed_core.py            # everything (about 5 min on 2 cores)
-    python benchmarks/speed_core.py --quick    # dx = 10 mm only, fewer repeats
+3. ``--crossover``: where two threads start to pay (``forces.PARALLEL_MIN_PARTICLES``):
+   wall time of ``forces.evaluate`` and of a whole ``SPHSolver.step``, serial build on one
+   thread against the threaded build on two, at about 500 to 4000 particles (case B
+   geometry, both kernels), interleaved, median of the repeats. Run it on a quiet machine
+   (the script prints the load average; two threads on a busy two-core machine stall).
 
-Writes ``benchmarks/results/speed_core.md`` (``speed_core_quick.md`` with --quick).
+    python benchmarks/speed_core.py            # 1 and 2 (about 5 min on 2 cores)
+    python benchmarks/speed_core.py --quick    # dx = 10 mm only, fewer repeats
+    python benchmarks/speed_core.py --crossover  # 3 (about 2 min)
+
+Writes ``benchmarks/results/speed_core.md`` (``speed_core_quick.md`` with --quick,
+``realtime_threads_crossover.md`` with --crossover).
 """
 
 from __future__ import annotations
@@ -224,6 +232,76 @@ def savings(solver: SPHSolver, motion: SwaySine, dt: float, repeats: int, n: int
     return rows, us(step)
 
 
+# --------------------------------------------------------------------- 3. thread crossover
+CROSSOVER_N = (500, 1000, 1500, 2000, 3000, 4000)
+
+
+def crossover(kernel: str, n_target: int, repeats: int, target: float) -> dict:
+    """Wall seconds per evaluate and per step, serial (1 thread) and threaded (2 threads),
+    at about ``n_target`` particles of case B's geometry."""
+    dx = (0.96 * 0.192 / n_target) ** 0.5
+    solver, motion = case_b_solver(dx, kernel)
+    for mode in ("2 threads", "1 thread"):  # compile both, settle serially
+        set_mode(solver, mode)
+        settle(solver, motion, 3)
+    dt = settle(solver, motion, 20)
+    snap = solver.snapshot()
+    t1 = timed(stepper(solver, motion, dt), 5)[0]
+    nsteps = max(5, int(target / max(t1, 1e-6)))
+    samples = {m: {"eval": [], "step": []} for m in ("1 thread", "2 threads")}
+    for _ in range(repeats):
+        for mode in samples:
+            set_mode(solver, mode)
+            solver.restore(snap)
+            samples[mode]["eval"].append(timed(evaluate_call(solver), nsteps)[0])
+            solver.restore(snap)
+            samples[mode]["step"].append(timed(stepper(solver, motion, dt), nsteps)[0])
+    set_mode(solver, "1 thread")
+    return {"kernel": kernel, "n": solver.state.n, "dx": dx,
+            **{f"{k} {m}": statistics.median(v) for m, d in samples.items() for k, v in d.items()}}
+
+
+def crossover_report(rows, argv, started, load0, load1) -> str:
+    L = ["# Where two threads start to pay (forces.PARALLEL_MIN_PARTICLES)", "",
+         f"`python benchmarks/speed_core.py {' '.join(argv)}`".replace(" `", "`"), "",
+         f"{started}; load average {load0[0]:.2f} at start, {load1[0]:.2f} at end; "
+         f"{os.cpu_count()} cores; threshold in force: {forces.PARALLEL_MIN_PARTICLES} particles.", "",
+         "Case B geometry, paper preset, h = 1.3 dx; wall time per call, median of the "
+         "repeats (interleaved): the serial build on one thread against the threaded build "
+         "(coloured column blocks) on two. Ratio > 1: two threads pay.", ""]
+    hdr = ["kernel", "particles", "evaluate 1 thread (µs)", "evaluate 2 threads (µs)",
+           "evaluate ratio", "step 1 thread (µs)", "step 2 threads (µs)", "step ratio"]
+    body = []
+    for r in rows:
+        e1, e2 = r["eval 1 thread"], r["eval 2 threads"]
+        s1, s2 = r["step 1 thread"], r["step 2 threads"]
+        body.append([r["kernel"], r["n"], f"{1e6 * e1:.0f}", f"{1e6 * e2:.0f}", f"{e1 / e2:.2f}",
+                     f"{1e6 * s1:.0f}", f"{1e6 * s2:.0f}", f"{s1 / s2:.2f}"])
+    L += md_table(hdr, body) + [""]
+    return "\n".join(L)
+
+
+def main_crossover(args, argv) -> int:
+    started = time.strftime("%Y-%m-%d %H:%M")
+    load0 = os.getloadavg()
+    print(f"load average {load0[0]:.2f}", flush=True)
+    rows = []
+    for kernel in KERNELS:
+        for n in CROSSOVER_N:
+            r = crossover(kernel, n, args.repeats or 7, args.target)
+            rows.append(r)
+            print(f"  {kernel:12s} N = {r['n']:5d}: evaluate 1 thread {1e6 * r['eval 1 thread']:.0f} us, "
+                  f"2 threads {1e6 * r['eval 2 threads']:.0f} us; step {1e6 * r['step 1 thread']:.0f} / "
+                  f"{1e6 * r['step 2 threads']:.0f} us", flush=True)
+    text = crossover_report(rows, argv, started, load0, os.getloadavg())
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "realtime_threads_crossover.md"
+    path.write_text(text + "\n")
+    print(text)
+    print(f"\nwritten: {path}")
+    return 0
+
+
 # --------------------------------------------------------------------- report
 def md_table(header, rows) -> list[str]:
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -279,8 +357,12 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="dx = 10 mm only, 3 repeats")
     ap.add_argument("--repeats", type=int, default=None, help="repeats per configuration (default 7, quick 3)")
     ap.add_argument("--target", type=float, default=0.3, help="seconds per timed batch (default 0.3)")
+    ap.add_argument("--crossover", action="store_true",
+                    help="only the 1-vs-2-thread crossover (realtime_threads_crossover.md)")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
+    if args.crossover:
+        return main_crossover(args, argv)
     repeats = args.repeats or (3 if args.quick else 7)
     dxs = (0.01,) if args.quick else (0.01, 0.005)
     started = time.strftime("%Y-%m-%d %H:%M")
