@@ -14,10 +14,13 @@ Schemes: the monolithic solver (``slosh_fmu.monolithic``) and the masters over t
 - fill depth 5 %, 25 %, 50 %, 95 % of the tank height (case C, 30 N, 100 kg/m);
 - the pendulum scene released from 80 degrees (clean preset, c0 = 30 m/s).
 
+The masters run with the tank-wall limit on H (``slosh_fmu.coupling``, default);
+``--no-wall-limit`` reproduces the matrix without it.
+
 A run is *unstable* when it stops (a step check fails in the liquid or the master cannot
-continue) or when its momentum balance is off by more than 100 % (the explicit added-mass
-instability can grow without tripping a check in a short run); for the pendulum, which has
-no such balance, when its error against the monolithic run exceeds 100 %. The error is
+continue) or when its momentum balance or its error against the monolithic run is off by
+more than 100 % (the explicit added-mass instability can grow without tripping a check in
+a short run, and a rattling light tank can keep the momentum balance). The error is
 max |s - s_mono| / max |s_mono| over the common output times, s = vx (prismatic joint) or
 omega (pendulum). For the monolithic solver the cell gives the liquid's largest density
 error max |rho/rho0 - 1| instead.
@@ -125,14 +128,16 @@ def run_point(point: dict) -> dict:
                    header=",".join(names), comments="", fmt="%.10g")
         extra = {"density_error_max": float(np.nanmax(table["density_error_max"]))
                  if "density_error_max" in names and len(table) else math.nan,
-                 "iterations": 1.0}
+                 "iterations": 1.0, "substeps": 1.0}
     else:
         from slosh_fmu.coupling import cosimulate
         r = cosimulate(scene, master=point["scheme"], step=point["H"],
-                       duration=point["duration"], fmu_dir=point["fmu_dir"], out_csv=series)
+                       duration=point["duration"], fmu_dir=point["fmu_dir"], out_csv=series,
+                       wall_limit=point.get("wall_limit", True))
         table = r.table
         extra = {"iterations": float(np.mean(table["iterations"][1:])) if len(table) > 1 else 0.0,
-                 "halvings": float(np.sum(table["halvings"]))}
+                 "halvings": float(np.sum(table["halvings"])),
+                 "substeps": float(np.max(table["substeps"])) if len(table) else 0.0}
     t_last = float(table["time"][-1]) if len(table) else 0.0
     return dict(success=bool(r.success), t_last=t_last, message=str(r.message)[:300],
                 run_wall_s=time.perf_counter() - t0, **extra)
@@ -175,11 +180,12 @@ def momentum_error(point, run) -> float:
 
 
 def cell(row, err, mom) -> str:
-    """unstable: the run stopped, or its momentum balance (or, without one, its error
-    against the monolithic run) is off by more than 100 %."""
+    """unstable: the run stopped, or its momentum balance or its error against the
+    monolithic run is off by more than 100 % (a tank rattling against the liquid's wall
+    layer can keep the momentum balance while its velocity is several times wrong)."""
     if str(row.get("success")) != "True" or row.get("status") != "ok":   # CSV: 'True'/'False'
         return f"**unstable**: stops at {float(row.get('t_last') or 0):.3g} s"
-    bad = mom > 1.0 if not math.isnan(mom) else err > 1.0
+    bad = (not math.isnan(mom) and mom > 1.0) or (not math.isnan(err) and err > 1.0)
     parts = []
     if row["scheme"] == "monolithic":
         parts.append(f"density {row['density_error_max']:.2g}")
@@ -199,6 +205,8 @@ def main(argv=None) -> None:
     ap.add_argument("--out", default="benchmarks/results")
     ap.add_argument("--only", default="", help="comma-separated groups to run")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--no-wall-limit", action="store_true",
+                    help="masters without the tank-wall limit on H (as before issue 7's fix)")
     ap.add_argument("--table-only", action="store_true",
                     help="rebuild the table from the CSV and the saved series, run nothing")
     ap.add_argument("--work", default="", help="folder for the FMUs and the runs' time series "
@@ -224,7 +232,7 @@ def main(argv=None) -> None:
             p = {k: v for k, v in c.items()}
             for k in ("tank", "liquid", "sph", "body"):
                 p.setdefault(k, None)
-            p.update(point_id=pid, scheme=scheme, fmu_dir=fmu_dir,
+            p.update(point_id=pid, scheme=scheme, fmu_dir=fmu_dir, wall_limit=not args.no_wall_limit,
                      series=str((series_dir / f"{pid:04d}.csv").resolve()))
             points.append(p)
     t0 = time.perf_counter()
@@ -263,7 +271,8 @@ def main(argv=None) -> None:
             run = _series(row["series"])
             err = relative_error(ref, run, signal) if scheme != "monolithic" else math.nan
             mom = momentum_error(c, run)
-            cells.append(cell(row, err, mom))
+            subs = float(row.get("substeps") or 1) if scheme != "monolithic" else 1.0
+            cells.append(cell(row, err, mom) + (f" [{subs:.0f}]" if subs > 1 else ""))
         dx = (c.get("sph") or {}).get("dx")
         lines.append(f"| {c['group']} | {c['label']} (dx {dx:g} m, {c['duration']:g} s, "
                      f"H {c['H']:g} s) | " + " | ".join(cells) + " |")
@@ -271,12 +280,14 @@ def main(argv=None) -> None:
             + (f"{len(rows)} runs (table rebuilt from the CSV). " if args.table_only else
                f"{len(rows)} runs ({len(points)} in this call, {wall:.0f} s wall on "
                f"{args.workers or 1} worker(s)). ")
+            + ("Masters without the tank-wall limit. " if args.no_wall_limit else
+               "Masters with the tank-wall limit (H split into substeps of omega_w h <= 0.25; "
+               "the most substeps per step in brackets). ")
             + "Error: "
             "max |s - s_mono| / max |s_mono| (s = vx, pendulum omega) against the monolithic "
             "run of the same condition; mom: the momentum balance max |P - J| / max |J| "
             "(tank + liquid momentum against the push's impulse); density: the monolithic "
-            "run's max |rho/rho0 - 1|. Unstable = the run stops, or mom (where there is no "
-            "momentum balance: err) > 1.\n\n"
+            "run's max |rho/rho0 - 1|. Unstable = the run stops, or mom or err > 1.\n\n"
             + "\n".join(lines) + "\n")
     (out / "stability_matrix.md").write_text(text)
     print(text)

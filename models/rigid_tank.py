@@ -5,7 +5,10 @@ Inputs: the slosh force and torque ``slosh_Fx, slosh_Fy, slosh_Mz`` and applied 
 ``x, y, phi, vx, vy, omega, ax, ay, alpha`` (the slosh FMU's input names, so that
 same-named variables connect) and the constraint reactions ``reaction_Fx, reaction_Fy,
 reaction_Mz``. The accelerations and reactions depend on the inputs at the same instant
-(they are recomputed whenever an input is set); positions and velocities do not. A
+(they are recomputed whenever an input is set); positions and velocities do not. The inputs
+``wall_stiffness_x, _y, _phi`` (the slosh FMU's outputs of those names) give the outputs
+``wall_omega`` and ``max_communication_step``: the tank-wall mode and the longest
+communication step an explicit exchange with this tank stands (issue 7). A
 built-in push ``push_amplitude * sin(push_omega * t)`` along x lets paper case C run in any
 importer. Variables, units and defaults: ``RIGID_TANK_VARIABLES`` of
 ``slosh_fmu/fmu_support.py``; the physics: ``RigidTankModel`` there (the core's
@@ -47,6 +50,8 @@ class RigidTank(Fmi2Slave):
         specs = self._support.RIGID_TANK_VARIABLES
         self._values = self._support.start_values(specs)
         self._inputs = tuple(s.name for s in specs if s.causality == "input")
+        self._loads = self._support.RIGID_LOAD_INPUTS
+        self._stiffness = tuple(n for n, _, _ in self._support.WALL_STIFFNESS)
         self._params = tuple(s.name for s in specs if s.causality == "parameter")
         self._model = None
         self._built_from = None
@@ -73,7 +78,10 @@ class RigidTank(Fmi2Slave):
         self._outputs = None   # accelerations and reactions follow the inputs at once
 
     def _held_loads(self):
-        return tuple(float(self._values[n]) for n in self._inputs)
+        return tuple(float(self._values[n]) for n in self._loads)
+
+    def _held_stiffness(self):
+        return tuple(float(self._values[n]) for n in self._stiffness)
 
     def _output(self, name):
         try:
@@ -82,7 +90,7 @@ class RigidTank(Fmi2Slave):
             if self._model is None:
                 return 0.0
             if self._outputs is None:
-                self._outputs = self._model.outputs(self._held_loads())
+                self._outputs = self._model.outputs(self._held_loads(), self._held_stiffness())
             return float(self._outputs[name])
         except Exception as exc:  # the FMI boundary: log, never raise into the host
             self.log(f"output {name} could not be computed: {type(exc).__name__}: {exc}",

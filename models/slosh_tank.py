@@ -87,7 +87,8 @@ class SloshTank(Fmi2Slave):
             if self._model is None:
                 return 0 if name in self._integers else 0.0
             if self._out is None:
-                self._out = self._support.compute(self._setup.num_threads, self._model.outputs)
+                self._out = {**self._support.compute(self._setup.num_threads, self._model.outputs),
+                             **self._support.setup_outputs(self._setup)}
             return self._out[name]
         except Exception as exc:  # the FMI boundary: log, never raise into the host
             self.log(f"output {name} could not be computed: {type(exc).__name__}: {exc}",

@@ -36,6 +36,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--fmu-dir", default="dist", help="where the FMUs are (built there if missing)")
     c.add_argument("--fidelity", default=None,
                    help="the slosh FMU's liquid model: sph (default), linear, frozen, auto")
+    c.add_argument("--no-wall-limit", action="store_true",
+                   help="couple at exactly H (no substeps for the tank-wall mode of a light tank)")
     c.add_argument("--no-progress", action="store_true")
     k = sub.add_parser("compare", help="monolithic against each master over a range of H")
     k.add_argument("scene")
@@ -45,6 +47,8 @@ def _parser() -> argparse.ArgumentParser:
     k.add_argument("--duration", type=float, default=None)
     k.add_argument("--dx", type=float, default=None)
     k.add_argument("--fmu-dir", default="dist")
+    k.add_argument("--no-wall-limit", action="store_true",
+                   help="couple at exactly each H (an order-in-H study)")
     t = sub.add_parser("tradeoff", help="speed-accuracy trade study: one knob family at a time, on Dask")
     t.add_argument("scene")
     t.add_argument("--out", default="out/tradeoff", help="output folder: tradeoff.csv, pareto.png, tradeoff.md")
@@ -134,7 +138,8 @@ def _cosim(args) -> int:
     over = {"fidelity": args.fidelity} if args.fidelity else None
     r = cosimulate(scene, master=args.master, step=args.step, duration=args.duration,
                    fmu_dir=args.fmu_dir, extrapolation=args.extrapolation,
-                   progress=not args.no_progress, slosh_parameters=over)
+                   progress=not args.no_progress, slosh_parameters=over,
+                   wall_limit=not args.no_wall_limit)
     t = r.table["time"]
     m_liq = scene.liquid.rho * scene.tank.length * scene.liquid.fill_depth
     refs = coupled_references(scene, t, m_liq)
@@ -142,7 +147,9 @@ def _cosim(args) -> int:
     r.to_csv(out / "timeseries.csv")
     series = {"x": [(t, refs["x_rigid"], "fully filled"), (t, refs["x_linear"], "linear mechanical model")],
               "vx": [(t, refs["vx_rigid"], "fully filled"), (t, refs["vx_linear"], "linear mechanical model")]}
-    title = f"{scene.name}: co-simulation, {args.master}, H = {args.step:g} s"
+    subs = int(r.table["substeps"].max()) if len(r.table) else 1
+    title = (f"{scene.name}: co-simulation, {args.master}, H = {args.step:g} s"
+             + (f" ({subs} substeps, tank-wall limit)" if subs > 1 else ""))
     plots.plot_histories(r.table, out / "tank_motion.png", columns=("x", "vx"), reference=series, title=title)
     plots.plot_histories(r.table, out / "coupling.png", columns=("slosh_Fx_mean", "iterations"), title=title)
     print(f"{scene.name}: {r.message}; {len(t) - 1} communication steps, {r.wall_time:.1f} s wall; "
@@ -160,8 +167,9 @@ def _compare(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     steps = tuple(float(s) for s in args.steps.split(","))
     rows, _ = compare(scene, steps=steps, masters=tuple(args.masters.split(",")),
-                      duration=args.duration, fmu_dir=args.fmu_dir, progress=True)
-    keys = ["master", "step", "x", "vx", "slosh_Fx", "wall_time", "iterations", "success"]
+                      duration=args.duration, fmu_dir=args.fmu_dir, progress=True,
+                      wall_limit=not args.no_wall_limit)
+    keys = ["master", "step", "x", "vx", "slosh_Fx", "wall_time", "iterations", "substeps", "success"]
     with open(out / "compare.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()

@@ -16,6 +16,16 @@ Schemes (:data:`MASTERS`):
   dynamic relaxation, or the interface quasi-Newton IQN-ILS (Degroote et al. 2009; the
   method preCICE uses), which keeps the secant information of earlier steps.
 
+Tank-wall limit (issue 7): a light tank rattles against the liquid's wall layer at
+omega_w = sqrt(k_w / m) (:mod:`slosh_fmu.monolithic`), and an exchange held over H grows
+once omega_w H is not small, whatever the master (the iterative ones converge, but to a
+tank that follows the liquid's acoustic ringing within each step). With ``wall_limit``
+(default) the master connects the slosh FMU's ``wall_stiffness_*`` outputs to the rigid
+FMU's inputs of those names and splits each communication step into the fewest equal
+substeps no longer than the rigid FMU's ``max_communication_step`` (omega_w H <= 0.25, the
+monolithic solver's own limit); rows stay on the t0 + n H grid, the ``substeps`` column
+says how many were taken. FMUs without these variables are coupled as before.
+
 Exchanged force: the step-averaged slosh load ``slosh_F*_mean`` (impulse over the last step
 divided by H: free of aliased acoustic noise, momentum-exact when exchanged) or, with
 ``force="instant"``, the instantaneous ``slosh_F*``. Extrapolation (explicit schemes):
@@ -38,6 +48,9 @@ MEAN_LOADS = tuple(n + "_mean" for n in LOADS)
 MASTERS = ("jacobi", "gauss-seidel", "iterative", "aitken", "iqn-ils")
 EXTRAPOLATIONS = ("constant", "linear")
 IQN_COLUMNS = 9  # secant pairs IQN-ILS keeps, this step's and earlier steps' (3 unknowns)
+STIFFNESS = ("wall_stiffness_x", "wall_stiffness_y", "wall_stiffness_phi")
+#: most substeps the tank-wall limit may split one communication step into
+MAX_WALL_SUBSTEPS = 100_000
 
 
 class CouplingError(SloshError, RuntimeError):
@@ -162,7 +175,8 @@ class CosimResult:
 
 
 ROW = ("time",) + KINEMATICS + LOADS + MEAN_LOADS + ("eta_left", "eta_right", "liquid_px",
-                                                    "iterations", "residual", "halvings")
+                                                    "iterations", "residual", "halvings",
+                                                    "substeps")
 
 
 class _Interface:
@@ -195,7 +209,7 @@ class Master:
     def __init__(self, slosh: FMUComponent, rigid: FMUComponent, step: float,
                  master: str = "gauss-seidel", extrapolation: str = "constant", force: str = "mean",
                  tol: float = 1e-6, max_iter: int = 30, relaxation: float = 0.5,
-                 max_halvings: int = 3):
+                 max_halvings: int = 3, wall_limit: bool = True):
         check_choice("master", master, MASTERS)
         check_choice("extrapolation", extrapolation, EXTRAPOLATIONS)
         check_positive("step", step)
@@ -207,6 +221,28 @@ class Master:
         self.iqn_v: list[np.ndarray] = []
         self.iqn_w: list[np.ndarray] = []
         self._k_prev = None  # the tank's kinematics one step back (linear extrapolation)
+        #: the tank-wall limit (module docstring), when both FMUs have its variables
+        self.wall_limit = bool(wall_limit) and all(n in slosh.variables for n in STIFFNESS) \
+            and all(n in rigid.variables for n in STIFFNESS + ("max_communication_step",))
+
+    def _wall_substeps(self, t, h) -> int:
+        """The fewest equal substeps of [t, t + h] no longer than the rigid FMU's
+        ``max_communication_step`` (1 without the tank-wall limit)."""
+        if not self.wall_limit:
+            return 1
+        limit = float(self.rigid.get(("max_communication_step",))[0])
+        if not (limit > 0.0):  # NaN or non-positive: a stiffness the rigid FMU refused
+            raise CouplingError(f"at t = {t:.6g} s the rigid FMU's max_communication_step = "
+                                f"{limit!r}; it must be a number > 0 (check the slosh FMU's "
+                                f"wall_stiffness outputs {self.slosh.get(STIFFNESS).tolist()})")
+        n = max(1, math.ceil(h / limit - 1e-9))
+        if n > MAX_WALL_SUBSTEPS:
+            raise CouplingError(f"at t = {t:.6g} s the tank-wall limit max_communication_step = "
+                                f"{limit:.3g} s would split H = {h:.3g} s into {n} substeps, "
+                                f"more than the {MAX_WALL_SUBSTEPS} allowed: the tank is too "
+                                "light for this liquid's wall layer (wall_omega = "
+                                f"{float(self.rigid.get(('wall_omega',))[0]):.3g} rad/s)")
+        return n
 
     # -- one communication step of each kind --------------------------------------------
     def _exchange_start(self):
@@ -311,16 +347,19 @@ class Master:
             # the tank's accelerations at t0 see the liquid's load at t0 (as an SSP/libcosim
             # master's initialisation passes outputs to inputs)
             self.rigid.set(LOADS, self.slosh.get(self.iface.names))
+            if self.wall_limit:
+                self.rigid.set(STIFFNESS, self.slosh.get(STIFFNESS))
             self._record(rows, writer, self._row(t0, 1, 0.0))
             k_out, f_out = self._exchange_start()
             self.iface.push(f_out)
             for n in range(n_steps):
                 t = t0 + n * self.H
-                its, res, halvings = self._advance(t, self.H, k_out)
+                its, res, halvings, subs = self._advance(t, self.H, k_out)
                 self._k_prev = k_out
                 k_out, f_out = self._exchange_start()
                 self.iface.push(f_out)
-                self._record(rows, writer, self._row(t0 + (n + 1) * self.H, its, res, halvings))
+                self._record(rows, writer, self._row(t0 + (n + 1) * self.H, its, res, halvings,
+                                                     subs))
                 if bar is not None:
                     bar.update(1)
         except (CouplingError, SloshError) as exc:
@@ -348,17 +387,19 @@ class Master:
             writer.write(row)
 
     def _advance(self, t, h, k0):
-        """One communication step; returns (iterations, residual, halvings). On a
-        discarded step, retry from the saved states with the step split in halves (up to
-        ``max_halvings`` times) when both FMUs can save their state; otherwise, or when
+        """One communication step, in the substeps the tank-wall limit asks for
+        (:meth:`_wall_substeps`); returns (iterations, residual, halvings, substeps). On a
+        discarded step, retry from the saved states with the substeps split in halves (up
+        to ``max_halvings`` times) when both FMUs can save their state; otherwise, or when
         every retry is discarded too, raise :class:`CouplingError` (the FMUs are then
         back at t if they could be restored)."""
         can_retry = self.slosh.can_save_state and self.rigid.can_save_state
         attempts = self.max_halvings + 1 if can_retry else 1
+        base = self._wall_substeps(t, h)
         for halving in range(attempts):
             states = (self.slosh.get_state(), self.rigid.get_state()) if can_retry else None
             try:
-                n_sub = 2**halving
+                n_sub = base * 2**halving
                 hs = h / n_sub
                 total_its, res, ok = 0, 0.0, True
                 kin = k0
@@ -376,7 +417,7 @@ class Master:
                     if j < n_sub - 1:
                         self.iface.push(self.slosh.get(self.iface.names))
                 if ok:
-                    return total_its, res, halving
+                    return total_its, res, halving, n_sub
                 if states is not None:
                     self.slosh.set_state(states[0])
                     self.rigid.set_state(states[1])
@@ -386,11 +427,12 @@ class Master:
                     self.rigid.free_state(states[1])
         how = (f"even with H / {2**self.max_halvings:g}" if can_retry else
                "and the FMUs cannot save their state, so it cannot be retried")
+        how = how if base == 1 else f"{how} (of the {base} substeps of the tank-wall limit)"
         raise CouplingError(f"step at t = {t:.6g} s (H = {h:.3g} s) discarded {how}; "
                             f"slosh log: {self.slosh.messages[-2:]}; rigid log: "
                             f"{self.rigid.messages[-1:]}")
 
-    def _row(self, t, its, res, halvings=0) -> dict:
+    def _row(self, t, its, res, halvings=0, substeps=1) -> dict:
         k = self.rigid.get(KINEMATICS)
         f = self.slosh.get(LOADS)
         fm = self.slosh.get(MEAN_LOADS)
@@ -399,7 +441,7 @@ class Master:
         row.update(zip(LOADS, f))
         row.update(zip(MEAN_LOADS, fm))
         row.update(time=t, eta_left=e[0], eta_right=e[1], liquid_px=e[2], iterations=its,
-                   residual=res, halvings=halvings)
+                   residual=res, halvings=halvings, substeps=substeps)
         return row
 
 
@@ -494,11 +536,13 @@ def ensure_fmus(fmu_dir="dist"):
 
 def cosimulate(scene, *, master="gauss-seidel", step=0.005, duration=None, fmu_dir="dist",
                extrapolation="constant", force="mean", tol=1e-6, max_iter=30,
-               progress=False, out_csv=None, max_halvings=3, slosh_parameters=None) -> CosimResult:
+               progress=False, out_csv=None, max_halvings=3, slosh_parameters=None,
+               wall_limit=True) -> CosimResult:
     """Run a coupled scene as a co-simulation of the two FMUs under ``master``; with
     ``out_csv`` the rows are appended to that file as they are computed (:meth:`Master.run`).
     ``slosh_parameters`` override the slosh FMU's parameters from the scene (for example
-    ``{"fidelity": "linear"}``)."""
+    ``{"fidelity": "linear"}``); ``wall_limit`` the tank-wall limit on H (module
+    docstring)."""
     slosh_path, rigid_path = ensure_fmus(fmu_dir)
     p_slosh, p_rigid = fmu_parameters(scene)
     p_slosh.update(slosh_parameters or {})
@@ -506,7 +550,7 @@ def cosimulate(scene, *, master="gauss-seidel", step=0.005, duration=None, fmu_d
     rigid = FMUComponent(rigid_path, "rigid", p_rigid)
     try:
         m = Master(slosh, rigid, step, master=master, extrapolation=extrapolation, force=force,
-                   tol=tol, max_iter=max_iter, max_halvings=max_halvings)
+                   tol=tol, max_iter=max_iter, max_halvings=max_halvings, wall_limit=wall_limit)
         return m.run(scene.duration if duration is None else duration, progress=progress,
                      out_csv=out_csv)
     finally:
@@ -532,9 +576,11 @@ def errors_against(reference: np.ndarray, table: np.ndarray) -> dict:
 
 
 def compare(scene, *, steps=(0.02, 0.01, 0.005, 0.0025), masters=MASTERS, duration=None,
-            fmu_dir="dist", progress=False, reference=None):
+            fmu_dir="dist", progress=False, reference=None, wall_limit=True):
     """The monolithic solver and each master over a range of H: a list of dicts with the
-    errors against monolithic (:func:`errors_against`), wall times and iteration counts."""
+    errors against monolithic (:func:`errors_against`), wall times and iteration counts.
+    ``wall_limit=False`` couples at exactly each H (an order-in-H study: the tank-wall
+    limit would otherwise split the longer steps down to the same substep)."""
     from .monolithic import simulate_coupled
     duration = scene.duration if duration is None else duration
     if reference is None:
@@ -544,10 +590,12 @@ def compare(scene, *, steps=(0.02, 0.01, 0.005, 0.0025), masters=MASTERS, durati
              "iterations": 1.0, "success": reference.success, "x": 0.0, "vx": 0.0, "slosh_Fx": 0.0}]
     for master in masters:
         for h in steps:
-            r = cosimulate(scene, master=master, step=h, duration=duration, fmu_dir=fmu_dir)
+            r = cosimulate(scene, master=master, step=h, duration=duration, fmu_dir=fmu_dir,
+                           wall_limit=wall_limit)
             row = {"master": master, "step": h, "wall_time": r.wall_time,
                    "iterations": float(np.mean(r.table["iterations"][1:])) if len(r.table) > 1 else 0.0,
-                   "success": r.success, "max_residual": float(np.max(r.table["residual"]))}
+                   "success": r.success, "max_residual": float(np.max(r.table["residual"])),
+                   "substeps": float(np.max(r.table["substeps"]))}
             row.update(errors_against(reference.table, r.table))
             rows.append(row)
             if progress:

@@ -232,6 +232,8 @@ UNITS: dict[str, dict[str, int]] = {
     "kg.m2": {"kg": 1, "m": 2},
     "kg/m3": {"kg": 1, "m": -3},
     "Pa.s": {"kg": 1, "m": -1, "s": -1},
+    "N/m": {"kg": 1, "s": -2},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
 }
 
 KINEMATIC_INPUTS = (
@@ -244,6 +246,17 @@ KINEMATIC_INPUTS = (
     ("ax", "m/s2", "acceleration of C along x, inertial frame (held over a step)"),
     ("ay", "m/s2", "acceleration of C along y, inertial frame (held over a step)"),
     ("alpha", "rad/s2", "angular acceleration of the tank (held over a step)"),
+)
+
+#: The wall layer's stiffness against the tank's rigid motion (issue 7): outputs of the
+#: slosh FMU, inputs of the rigid FMU (same names connect), from which the rigid FMU
+#: derives the tank-wall mode omega_w and the longest stable communication step.
+WALL_STIFFNESS = (
+    ("wall_stiffness_x", "N/m", "stiffness of the liquid's wall layer against the tank's x "
+     "motion, rho0 c0^2 (wetted wall length) / dx, times tank_width (0: no acoustic wall "
+     "layer, fidelity frozen or linear)"),
+    ("wall_stiffness_y", "N/m", "the same against the tank's y motion"),
+    ("wall_stiffness_phi", "N.m/rad", "the same against the tank's rotation about C"),
 )
 
 _PHI = ("phi",)
@@ -284,6 +297,7 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _o("slosh_Fx_mean", "N", "impulse of slosh_Fx over the last communication step / H"),
     _o("slosh_Fy_mean", "N", "impulse of slosh_Fy over the last communication step / H"),
     _o("slosh_Mz_mean", "N.m", "angular impulse of slosh_Mz over the last communication step / H"),
+    *(_o(n, u, d, init=(), depends=()) for n, u, d in WALL_STIFFNESS),
     _p("tank_length", 0.96, "m", "inner length L of the tank"),
     _p("tank_height", 1.0, "m", "inner height of the tank"),
     _p("fill_depth", 0.192, "m", "still liquid depth d"),
@@ -320,7 +334,10 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
        "Integer"),
 )
 
-_LOAD_INPUTS = ("slosh_Fx", "slosh_Fy", "slosh_Mz", "ext_Fx", "ext_Fy", "ext_Mz")
+#: The rigid FMU's load inputs, in the order ``RigidTankModel`` takes them.
+RIGID_LOAD_INPUTS = ("slosh_Fx", "slosh_Fy", "slosh_Mz", "ext_Fx", "ext_Fy", "ext_Mz")
+_LOAD_INPUTS = RIGID_LOAD_INPUTS
+_STIFFNESS = tuple(n for n, _, _ in WALL_STIFFNESS)
 _STATE_OUT = dict(init=(), depends=())
 _ACC_OUT = dict(init=_LOAD_INPUTS, depends=_LOAD_INPUTS)
 
@@ -340,6 +357,14 @@ RIGID_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _o("reaction_Fx", "N", "constraint reaction force on the tank along x, inertial", **_ACC_OUT),
     _o("reaction_Fy", "N", "constraint reaction force on the tank along y, inertial", **_ACC_OUT),
     _o("reaction_Mz", "N.m", "constraint reaction torque on the tank about C", **_ACC_OUT),
+    *(VarSpec(n, "input", "Real", 0.0, u, f"the slosh FMU's output {n} (0: no limit "
+              "from the tank-wall mode)") for n, u, _ in WALL_STIFFNESS),
+    _o("wall_omega", "rad/s", "tank-wall mode omega_w: the highest frequency of the tank's "
+       "free motions on the wall_stiffness springs (0: none)", init=_STIFFNESS,
+       depends=_STIFFNESS),
+    _o("max_communication_step", "s", "longest communication step H that keeps "
+       "omega_w H <= tank_step_factor (an explicit exchange with a light tank grows beyond; "
+       "1e300: no limit)", init=_STIFFNESS, depends=_STIFFNESS),
     _p("mass", 100.0, "kg", "mass m of the empty tank"),
     _p("inertia", 10.0, "kg.m2", "moment of inertia J_C of the empty tank about C"),
     _p("gravity", 9.81, "m/s2", "gravity, along -y; the own weight m g is added inside"),
@@ -356,6 +381,8 @@ RIGID_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("push_amplitude", 0.0, "N", "amplitude F0 of the built-in push F0 sin(push_omega t) along x"),
     _p("push_omega", math.pi, "rad/s", "angular frequency of the built-in push"),
     _p("max_step", 0.005, "s", "largest internal integration step"),
+    _p("tank_step_factor", 0.25, None, "omega_w H limit of max_communication_step (as the "
+       "monolithic solver's omega_w dt limit)"),
 )
 
 
@@ -737,6 +764,7 @@ class RigidSetup:
     push_amplitude: float
     push_omega: float
     max_step: float
+    tank_step_factor: float = 0.25
 
 
 def rigid_setup(values: dict) -> RigidSetup:
@@ -760,7 +788,12 @@ def rigid_setup(values: dict) -> RigidSetup:
     amp = check_finite("push_amplitude", v["push_amplitude"])
     omega = check_range("push_omega", v["push_omega"], 0.0, 1e6)
     max_step = check_positive("max_step", v["max_step"])
-    return RigidSetup(params, q0, qd0, amp, omega, max_step)
+    factor = check_range("tank_step_factor", v["tank_step_factor"], 0.0, 2.0)
+    return RigidSetup(params, q0, qd0, amp, omega, max_step, factor)
+
+
+#: max_communication_step when nothing limits it (a finite stand-in for infinity).
+NO_STEP_LIMIT = 1e300
 
 
 class RigidTankModel:
@@ -819,11 +852,31 @@ class RigidTankModel:
         return self.body.solve_accelerations(self.state, self.time,
                                              self.loads(self.time, held_loads))
 
-    def outputs(self, held_loads) -> dict:
+    def wall_mode(self, stiffness) -> tuple[float, float]:
+        """(omega_w, longest communication step) of the tank on the liquid's wall layer of
+        stiffness diag(``stiffness``) (issue 7): omega_w from
+        :func:`~slosh_fmu.rigid_body.free_motion_frequency` at the current state, the step
+        ``tank_step_factor / omega_w`` (the monolithic solver's limit on its own step,
+        :mod:`slosh_fmu.monolithic`), :data:`NO_STEP_LIMIT` when there is none."""
+        import numpy as np
+        from .rigid_body import free_motion_frequency
+
+        if not all(math.isfinite(k) and k >= 0.0 for k in stiffness):
+            return math.nan, math.nan
+        if not any(stiffness):
+            return 0.0, NO_STEP_LIMIT
+        omega = free_motion_frequency(self.body, np.diag(stiffness), self.state.q, self.time)
+        factor = self.setup.tank_step_factor
+        step = factor / omega if omega > 0.0 and factor > 0.0 else NO_STEP_LIMIT
+        return omega, step
+
+    def outputs(self, held_loads, stiffness=(0.0, 0.0, 0.0)) -> dict:
         """The outputs at the model's time; the accelerations and reactions from the loads
-        now applied (NaN while a load is not finite: positions and velocities stay)."""
+        now applied (NaN while a load is not finite: positions and velocities stay); the
+        tank-wall mode from the wall-layer ``stiffness`` (:meth:`wall_mode`)."""
         q, qd = self.state.q, self.state.qd
         out = dict(x=q[0], y=q[1], phi=q[2], vx=qd[0], vy=qd[1], omega=qd[2])
+        out["wall_omega"], out["max_communication_step"] = self.wall_mode(stiffness)
         if all(math.isfinite(f) for f in held_loads):
             acc = self.accelerations(held_loads)
             qdd, reaction = acc.qdd, acc.reaction
@@ -841,6 +894,18 @@ class RigidTankModel:
         q, qd, t = state
         self.state = RigidBodyState(q.copy(), qd.copy())
         self.time = t
+
+
+def setup_outputs(setup: SloshSetup) -> dict:
+    """The slosh FMU's outputs that follow from its parameters alone: the wall-layer
+    stiffness (:func:`~slosh_fmu.monolithic.wall_stiffness`, times tank_width) of the
+    models with an acoustic wall layer (sph, auto), zero for frozen and linear."""
+    if setup.fidelity in ("frozen", "linear"):
+        k = (0.0, 0.0, 0.0)
+    else:
+        from .monolithic import wall_stiffness
+        k = tuple(setup.width * float(v) for v in wall_stiffness(setup.config).diagonal())
+    return dict(zip((n for n, _, _ in WALL_STIFFNESS), k))
 
 
 def kinematics_from(values: dict):

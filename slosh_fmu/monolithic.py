@@ -41,7 +41,8 @@ import numpy as np
 from .errors import ParameterError, SimulationDiverged, check_finite
 from .frame import Kinematics, to_body, to_inertial
 from .loads import HarmonicPush
-from .rigid_body import RigidBody, RigidBodyParams, RigidBodyState, solve_augmented
+from .rigid_body import (RigidBody, RigidBodyParams, RigidBodyState, free_motion_frequency,
+                         solve_augmented)
 from .scene import Scene, build_section, sph_config
 from .simulate import Recorder, RunResult, run_sampled
 from .solver import SPHSolver, step_towards
@@ -109,23 +110,10 @@ def wall_stiffness(cfg) -> np.ndarray:
 
 
 def tank_wall_frequency(body: RigidBody, cfg, state: "RigidBodyState", t: float = 0.0) -> float:
-    """omega_w (rad/s): the highest frequency of the tank's free motions (the null space
-    of the constraint Jacobian) on the wall-layer springs of :func:`wall_stiffness`, with
-    the liquid held still (its inertia much larger than the tank's in the cases that
-    matter)."""
-    jac = body.constraint.jacobian(state.q, t)
-    if jac.shape[0] == 0:
-        basis = np.eye(3)
-    else:
-        _, sv, vt = np.linalg.svd(jac)
-        rank = int(np.sum(sv > 1e-12 * max(1.0, sv[0])))
-        basis = vt[rank:].T
-    if basis.shape[1] == 0:
-        return 0.0
-    m_red = basis.T @ body.params.mass_matrix @ basis
-    k_red = basis.T @ wall_stiffness(cfg) @ basis
-    lam = np.linalg.eigvals(np.linalg.solve(m_red, k_red))
-    return float(np.sqrt(np.max(np.real(lam))))
+    """omega_w (rad/s): the highest frequency of the tank's free motions on the wall-layer
+    springs of :func:`wall_stiffness`, with the liquid held still (its inertia much larger
+    than the tank's in the cases that matter); :func:`~slosh_fmu.rigid_body.free_motion_frequency`."""
+    return free_motion_frequency(body, wall_stiffness(cfg), state.q, t)
 
 
 def _kinematics(q, qd, qdd) -> Kinematics:

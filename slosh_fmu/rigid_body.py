@@ -491,6 +491,26 @@ class RigidBody:
 # --------------------------------------------------------------------------------------
 # Standalone integration of the body alone
 # --------------------------------------------------------------------------------------
+def free_motion_frequency(body: RigidBody, stiffness: np.ndarray, q, t: float = 0.0) -> float:
+    """The highest natural frequency (rad/s) of the body's free motions on springs of
+    stiffness matrix ``stiffness`` (3 x 3 in q = [x, y, phi], SPEC §6): the free motions
+    are the null space of the constraint Jacobian Phi_q at (q, t), the eigenvalues those
+    of the mass and stiffness matrices reduced to it. 0 when the joint leaves no motion."""
+    jac = body.constraint.jacobian(np.asarray(q, dtype=float), t)
+    if jac.shape[0] == 0:
+        basis = np.eye(3)
+    else:
+        _, sv, vt = np.linalg.svd(jac)
+        rank = int(np.sum(sv > 1e-12 * max(1.0, sv[0])))
+        basis = vt[rank:].T
+    if basis.shape[1] == 0:
+        return 0.0
+    m_red = basis.T @ body.params.mass_matrix @ basis
+    k_red = basis.T @ np.asarray(stiffness, dtype=float) @ basis
+    lam = np.linalg.eigvals(np.linalg.solve(m_red, k_red))
+    return float(np.sqrt(max(0.0, float(np.max(np.real(lam))))))
+
+
 def _evaluate_load(load: LoadFunction | None, t: float, q: np.ndarray, qd: np.ndarray):
     if load is None:
         return np.zeros(3)

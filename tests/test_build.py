@@ -194,7 +194,9 @@ def test_ssd_connects_same_named_outputs_to_inputs(ssd):
               c.get("endConnector")) for c in root.findall("ssd:System/ssd:Connections/ssd:Connection", NS)]
     kin = ["x", "y", "phi", "vx", "vy", "omega", "ax", "ay", "alpha"]
     assert sorted(links) == sorted([("tank", n, "slosh", n) for n in kin] +
-                                   [("slosh", n, "tank", n) for n in ("slosh_Fx", "slosh_Fy", "slosh_Mz")])
+                                   [("slosh", n, "tank", n) for n in ("slosh_Fx", "slosh_Fy", "slosh_Mz")] +
+                                   [("slosh", n, "tank", n) for n in ("wall_stiffness_x", "wall_stiffness_y",
+                                                                      "wall_stiffness_phi")])
 
 
 def test_ssd_binds_the_case_parameters(ssd, dist):

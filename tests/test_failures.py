@@ -284,7 +284,9 @@ def _coupled(fmu_paths, master, refuse=None, compute_first=False, halvings=3,
     r = FMUComponent(fmu_paths[1], "rigid", {**RIGID, **(rigid or {})})
     try:
         flaky = Flaky(s, refuse, compute_first) if refuse else s
-        m = Master(flaky, r, 0.02, master=master, max_halvings=halvings)
+        # at exactly H (the tank-wall limit would split H = 0.02 s of this 100 kg/m tank
+        # into substeps; the subject here is the retry, test_coupling tests the limit)
+        m = Master(flaky, r, 0.02, master=master, max_halvings=halvings, wall_limit=False)
         return m.run(duration, out_csv=out_csv), getattr(flaky, "refused", [])
     finally:
         s.close()
@@ -348,7 +350,7 @@ def test_fmus_without_saved_states_stop_at_once(fmu_paths):
     try:
         s.can_save_state = False
         flaky = Flaky(s, lambda t, h: t > 0.01, compute_first=False)
-        result = Master(flaky, r, 0.02, master="gauss-seidel").run(0.1)
+        result = Master(flaky, r, 0.02, master="gauss-seidel", wall_limit=False).run(0.1)
         assert not result.success and "cannot save their state" in result.message
         assert len(flaky.refused) == 1 and len(result.table) == 2
     finally:
@@ -369,17 +371,19 @@ def _momentum_error(table, tank_mass, f0, omega):
 
 @pytest.mark.parametrize("master", ["gauss-seidel", "iqn-ils"])
 def test_added_mass_instability_at_mass_ratio_100(fmu_paths, master):
-    """Tank B's liquid (184 kg/m) in a 1.84 kg/m tank, 500 N push, H = 0.01 s: the
-    explicit Gauss-Seidel master's momentum error grows by orders of magnitude per step
-    until the liquid's checks fail and the master stops (measured: at 0.03 s); IQN-ILS
-    converges every step and keeps the momentum balance (measured 2e-5; bound 1e-3)."""
+    """Tank B's liquid (184 kg/m) in a 1.84 kg/m tank, 500 N push, H = 0.01 s exchanged as
+    it is (no tank-wall limit): the explicit Gauss-Seidel master's momentum error grows by
+    orders of magnitude per step until the liquid's checks fail and the master stops
+    (measured: at 0.03 s); IQN-ILS (with the limit, as by default) converges every step and
+    keeps the momentum balance (measured 2e-5; bound 1e-3). With the limit Gauss-Seidel runs
+    on, but its tank rattles: test_coupling.test_tank_wall_limit_*."""
     from slosh_fmu.coupling import cosimulate
     from slosh_fmu.scene import load_scene
 
     mass = 0.96 * 0.192 * 1000.0 / 100.0
     scene = load_scene("paper-c-500N-100kg").replace(sph={"dx": DX}, body={"mass": mass})
     r = cosimulate(scene, master=master, step=0.01, duration=0.1,
-                   fmu_dir=fmu_paths[0].parent)
+                   fmu_dir=fmu_paths[0].parent, wall_limit=master != "gauss-seidel")
     err = _momentum_error(r.table, mass, 500.0, math.pi)
     if master == "gauss-seidel":
         assert not r.success and "discarded" in r.message

@@ -173,3 +173,35 @@ def test_non_finite_input_is_discarded_and_the_instance_recovers(unzipdir):
         inst.fmu.freeFMUstate(state)
     finally:
         inst.free()
+
+
+def test_wall_mode_outputs_follow_the_stiffness_inputs(unzipdir):
+    """Issue 7's tank-wall limit: with wall-layer stiffness k set on the inputs, the tank
+    on prismatic-x rattles at omega_w = sqrt(k_x / m) (only x is free) and a free tank at
+    the highest of sqrt(k_x/m), sqrt(k_y/m), sqrt(k_phi/J) (diagonal, about C);
+    max_communication_step = tank_step_factor / omega_w; no stiffness, no limit; a
+    revolute joint at distance r below the pivot: omega^2 = (k_x r^2 + k_phi) / (J + m r^2)."""
+    k = dict(wall_stiffness_x=3.0e6, wall_stiffness_y=5.0e6, wall_stiffness_phi=2.0e4)
+    for joint, expect in (("prismatic-x", math.sqrt(3.0e6 / MASS)),
+                          ("free", max(math.sqrt(5.0e6 / MASS), math.sqrt(2.0e4 / 10.0)))):
+        inst = Instance(unzipdir)
+        try:
+            inst.init(mass=MASS, inertia=10.0, joint=joint, tank_step_factor=0.3)
+            omega, step = inst.get("wall_omega", "max_communication_step")
+            assert omega == 0.0 and step >= 1e300                     # inputs still 0
+            inst.set(**k)
+            omega, step = inst.get("wall_omega", "max_communication_step")
+            assert omega == pytest.approx(expect, rel=1e-12)
+            assert step == pytest.approx(0.3 / expect, rel=1e-12)
+        finally:
+            inst.free()
+    inst = Instance(unzipdir)
+    try:
+        r = 1.0
+        inst.init(mass=MASS, inertia=10.0, joint="revolute", pivot_x=0.0, pivot_y=r, gravity=0.0)
+        inst.set(**k)
+        omega = inst.value("wall_omega")
+        assert omega == pytest.approx(math.sqrt((3.0e6 * r * r + 2.0e4) / (10.0 + MASS * r * r)),
+                                      rel=1e-9)
+    finally:
+        inst.free()

@@ -436,3 +436,25 @@ def test_fresh_processes_without_this_project_load_the_kernels_from_the_cache(sl
     assert runs[0]["unzip"] != runs[1]["unzip"]
     assert runs[1]["hits"] > 0 and runs[1]["misses"] == 0
     assert runs[1]["slosh_Fy"] < -1000.0        # the liquid's weight, about 1.8 kN
+
+
+def test_wall_stiffness_outputs(unzipdir):
+    """The wall layer's stiffness (issue 7's tank-wall limit): against x the two side walls
+    wetted to d, k_x = 2 rho0 c0^2 d / dx times the width, with the automatic c0 =
+    10 sqrt(g d) of a tank at rest (SPEC §2); against y the floor, rho0 c0^2 L / dx; zero
+    for the rigid-liquid model, which has no acoustic wall layer."""
+    d, L, dx, width, rho, g = 0.192, 0.96, 0.032, 0.5, 1000.0, 9.81
+    c0 = 10.0 * math.sqrt(g * d)
+    for fidelity in ("sph", "frozen"):
+        inst = Instance(unzipdir)
+        try:
+            inst.init(dx=dx, tank_width=width, fidelity=fidelity)
+            kx, ky, kphi = inst.get("wall_stiffness_x", "wall_stiffness_y", "wall_stiffness_phi")
+            if fidelity == "sph":
+                assert kx == pytest.approx(width * 2.0 * rho * c0**2 * d / dx, rel=1e-12)
+                assert ky == pytest.approx(width * rho * c0**2 * L / dx, rel=1e-12)
+                assert kphi > 0.0
+            else:
+                assert (kx, ky, kphi) == (0.0, 0.0, 0.0)
+        finally:
+            inst.free()

@@ -65,8 +65,9 @@ def fmpy_jacobi(fmu_dir):
     """The fmpy Jacobi master's result, by exchanged force."""
     out = {}
     for force in lr.FORCES:
+        # at exactly H, as libcosim's fixed-step algorithm (no tank-wall substeps)
         r = cosimulate(SCENE, master="jacobi", step=H, duration=DURATION, fmu_dir=fmu_dir,
-                       force=force)
+                       force=force, wall_limit=False)
         assert r.success, r.message
         out[force] = r.table
     return out
@@ -86,7 +87,8 @@ def master_run(fmu_dir, slosh_params, rigid_params, step, duration, *, initial_l
     try:
         if initial_loads:
             rigid.set(LOADS, slosh.get(LOADS))
-        r = Master(slosh, rigid, step, master="jacobi", force="instant").run(duration)
+        r = Master(slosh, rigid, step, master="jacobi", force="instant",
+                   wall_limit=False).run(duration)
     finally:
         slosh.close()
         rigid.close()
