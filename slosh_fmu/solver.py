@@ -311,8 +311,7 @@ def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_targe
         evy = vyp
         # second half (SPHSolver.complete): frame terms (eq. 9) at t + dt, second kick
         acx, acy = to_body_jit(kphi, kax, kay)
-        ax = np.empty(x.shape[0])
-        ay = np.empty(x.shape[0])
+        # every entry of ax, ay is rewritten (a re-sort needs no permutation of them)
         relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
                                          kom, kal, ax, ay)
         vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
