@@ -275,22 +275,35 @@ class Master:
         return ok, 1, 0.0
 
     def _implicit(self, t, h, k0):
+        """Sweeps from the saved states until the interface residual is below ``tol``.
+        Safeguard: when an iterate's sweep is discarded (an extrapolated force the liquid
+        cannot take) or ``max_iter`` is reached, the step is finished with the best iterate
+        so far (smallest residual, reported in the row) and the secant history is dropped.
+        The wall guard's impulse makes the interface map jump when a particle touches a
+        wall, so near such an instant a fixed point may not exist."""
         s_slosh, s_rigid = self.slosh.get_state(), self.rigid.get_state()
         try:
             x = self.iface.predict(self.extrapolation)
             r_prev = x_prev = xt_prev = None
             omega = self.relaxation
             scale = 1.0 + np.linalg.norm(x)
+            best = None   # (residual, iterate) of the best sweep so far
             for k in range(1, self.max_iter + 1):
                 ok, xt, _ = self._sweep(t, h, x, k0)
                 if not ok:
-                    return False, k, math.inf
+                    if best is None:
+                        return False, k, math.inf
+                    return self._finish_with(best, t, h, k0, s_slosh, s_rigid, k)
                 r = xt - x
                 res = float(np.linalg.norm(r)) / scale
                 if res <= self.tol:
                     return True, k, res
+                if best is None or res < best[0]:
+                    best = (res, x.copy())
                 self.slosh.set_state(s_slosh)
                 self.rigid.set_state(s_rigid)
+                if k == self.max_iter:
+                    return self._finish_with(best, t, h, k0, s_slosh, s_rigid, k)
                 if self.master == "iterative":
                     x = x + omega * r
                 elif self.master == "aitken":
@@ -303,10 +316,19 @@ class Master:
                 else:
                     x = self._iqn_update(x, xt, r, x_prev, xt_prev, r_prev)
                 r_prev, x_prev, xt_prev = r, x, xt
-            return True, self.max_iter, res  # not converged: reported in the table
         finally:
             self.slosh.free_state(s_slosh)
             self.rigid.free_state(s_rigid)
+
+    def _finish_with(self, best, t, h, k0, s_slosh, s_rigid, k):
+        """The step from the saved states with the best iterate (:meth:`_implicit`);
+        returns (ok, sweeps, its residual)."""
+        self.slosh.set_state(s_slosh)
+        self.rigid.set_state(s_rigid)
+        self.iqn_v.clear()
+        self.iqn_w.clear()
+        ok, _, _ = self._sweep(t, h, best[1], k0)
+        return ok, k + 1, best[0] if ok else math.inf
 
     def _iqn_update(self, x, xt, r, x_prev, xt_prev, r_prev):
         """IQN-ILS: x+ = xt + W alpha with V alpha ~ -r (least squares); columns from this

@@ -310,6 +310,29 @@ def test_discarded_step_is_retried_with_smaller_h_from_saved_state(fmu_paths, ma
     assert moved.table["iterations"][3] >= 2          # two substeps, each one sweep or more
 
 
+def test_iterative_master_finishes_with_its_best_iterate_when_an_iterate_is_refused(fmu_paths):
+    """An IQN-ILS iterate whose sweep the slosh FMU discards (an extrapolated force the
+    liquid cannot take) does not fail the step: the master restores both FMUs, drops its
+    secant history and finishes the step with the best iterate so far, whose residual
+    the row reports; the later steps converge again. Without a successful iterate yet (the
+    first sweep refused) the step is retried with H halved, as before."""
+    calls = {"n": 0}
+
+    def refuse(t, h):   # the second sweep of the step from t = 0.04 s
+        if abs(t - 0.04) < 1e-9:
+            calls["n"] += 1
+            return calls["n"] == 2
+        return False
+
+    r, log = _coupled(fmu_paths, "iqn-ils", refuse)
+    assert r.success, r.message
+    assert len(log) == 1
+    T = r.table
+    assert T["halvings"][3] == 0 and T["iterations"][3] == 3   # a sweep, one refused, the best
+    assert 1e-6 < T["residual"][3] < np.inf                        # reported, not hidden
+    assert np.all(T["residual"][4:] <= 1e-6)
+
+
 def test_step_discarded_at_every_h_stops_and_keeps_every_row(fmu_paths, tmp_path):
     csv = tmp_path / "cut.csv"
     refuse = lambda t, h: t > 0.05                                   # noqa: E731
