@@ -7,6 +7,10 @@ ghosts' non-conservative work W_nc, the residual E - E(0) - W_nc (time integrati
 as percentages of the swing's largest kinetic energy; wall-guard reflections.
 
     python benchmarks/validate_coupled.py [--dx 0.02,0.014,0.01] [--duration 4.5]
+        [--wall-pressure ghost|field]
+
+``--wall-pressure field``: the conservative wall field of slosh_fmu.wall_field instead of
+the ghosts' hydrostatic pressure (results in validate_coupled_field.md).
 """
 
 from __future__ import annotations
@@ -24,9 +28,10 @@ from slosh_fmu.pendulum import pendulum_modes_for
 from slosh_fmu.scene import load_scene
 
 
-def run(dx: float, duration: float, cfl_scale: float = 1.0) -> dict:
+def run(dx: float, duration: float, cfl_scale: float = 1.0, wall_pressure: str = "ghost") -> dict:
     scene = load_scene("pendulum").replace(sph={"dx": dx, "cfl": 0.2 * cfl_scale,
-                                                "force_factor": 0.25 * cfl_scale})
+                                                "force_factor": 0.25 * cfl_scale,
+                                                "wall_pressure": wall_pressure})
     t0 = time.perf_counter()
     mono = MonolithicSolver.from_scene(scene)
     ledger = EnergyLedger(mono)
@@ -57,23 +62,26 @@ def main(argv=None) -> None:
     ap.add_argument("--dx", default="0.02,0.014,0.01")
     ap.add_argument("--duration", type=float, default=4.5)
     ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--wall-pressure", default="ghost", choices=("ghost", "field"))
     args = ap.parse_args(argv)
     lines = ["| dx (m) | particles | period SPH (s) | linear modal (s) | error | frozen bounds (s) "
              "| max abs(E - E0) | max abs(W_nc) | max abs(residual) | guards | wall (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     runs = [(float(d), 1.0) for d in args.dx.split(",")] + [(float(args.dx.split(",")[0]), 0.5)]
     for dx, cs in runs:
-        r = run(dx, args.duration, cs)
+        r = run(dx, args.duration, cs, args.wall_pressure)
         err = 100 * (r["period"] / r["period_linear"] - 1)
         label = f"{dx:g}" + (" (dt / 2)" if cs != 1.0 else "")
         lines.append(f"| {label} | {r['particles']} | {r['period']:.5f} | {r['period_linear']:.5f} "
                      f"| {err:+.3f} % | {r['period_lo']:.4f}-{r['period_hi']:.4f} | {r['dE']:.2f} % "
                      f"| {r['W_nc']:.2f} % | {r['residual']:.4f} % | {r['guards']} | {r['wall']:.0f} |")
         print(lines[-1], flush=True)
-    text = ("Pendulum scene, energy terms in % of the swing's largest kinetic energy\n\n"
+    text = (f"Pendulum scene (wall_pressure = {args.wall_pressure}), energy terms in % of the "
+            "swing's largest kinetic energy\n\n"
             + "\n".join(lines) + "\n")
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    (Path(args.out) / "validate_coupled.md").write_text(text)
+    name = "validate_coupled.md" if args.wall_pressure == "ghost" else "validate_coupled_field.md"
+    (Path(args.out) / name).write_text(text)
     print(text)
 
 

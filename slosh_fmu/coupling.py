@@ -487,7 +487,8 @@ class _CsvRows:
 # Scenes as co-simulations
 # ------------------------------------------------------------------------------------------
 SLOSH_FROM_SPH = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
-                  "artificial_viscosity", "delta_sph", "wall", "density_error_limit")
+                  "artificial_viscosity", "delta_sph", "wall", "density_error_limit",
+                  "wall_pressure")
 RIGID_FROM_BODY = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0",
                    "vy0", "omega0", "push_amplitude", "push_omega")
 

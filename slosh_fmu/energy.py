@@ -3,7 +3,7 @@
 For tank plus liquid (SPEC §2-6), inviscid and without XSPH, the semi-discrete SPH
 equations conserve
 
-    (E1) E = T_tank + V_tank + T_liquid + V_liquid + U,   U = sum_a m_a u(rho_a),
+    (E1) E = T_tank + V_tank + T_liquid + V_liquid + U (+ V_field),   U = sum_a m_a u(rho_a),
          u(rho) = int_rho0^rho p / rho^2 drho (eq. 12),
 
 exactly for the fluid-fluid pairs: with the symmetric momentum equation (eq. 6) and the
@@ -22,6 +22,13 @@ a potential; negative ghost pressures are clipped), the artificial viscosity's a
 viscous term's dissipation and δ-SPH's density diffusion. Then
 
     (E3) E(t) - E(0) = int_0^t P_nc dt + (the time integration's error, O(dt^2)).
+
+With ``wall_pressure = "field"`` the ghosts are plain mirrors (a conservative pair system
+in the doubled, mirrored liquid) and the hydrostatic correction is the wall field of
+:mod:`slosh_fmu.wall_field`, a potential V_field (F2) with its torque on the tank (F3):
+V_field joins E and its power leaves P_nc, so W_nc is left with the clipping of negative
+ghost pressures and the dissipative terms (pendulum at dx = 20 mm: 0.2 % of the swing
+energy instead of 6.7 %).
 
 :class:`EnergyLedger` steps a :class:`~slosh_fmu.monolithic.MonolithicSolver` and keeps
 int P_nc dt by the trapezoidal rule over the steps; the wall guard's reflections (SPEC §4)
@@ -45,7 +52,8 @@ def nonconservative_power(liquid) -> float:
     vx, vy = liquid.evaluated_velocity()
     rho = s.rho
     p_rho2 = pressure(rho, c.rho0, c.c0) / (rho * rho)
-    return float(np.sum(s.m * (r[:, 0] * vx + r[:, 1] * vy + p_rho2 * r[:, 2])))
+    return (float(np.sum(s.m * (r[:, 0] * vx + r[:, 1] * vy + p_rho2 * r[:, 2])))
+            - liquid.wall_field_power())
 
 
 @dataclass

@@ -320,6 +320,9 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("artificial_viscosity", 0.01, None, "Monaghan's artificial viscosity alpha (paper 0)"),
     _p("delta_sph", 0.1, None, "delta-SPH density diffusion (paper 0)"),
     _p("wall", "free-slip", None, "wall condition: free-slip or no-slip", "String"),
+    _p("wall_pressure", "ghost", None, "how the walls hold the hydrostatic pressure: ghost "
+       "(hydrostatic mirror ghosts, SPEC 4) or field (plain mirror ghosts plus a "
+       "conservative wall field: closes the inviscid energy budget)", "String"),
     _p("density_error_limit", 0.2, None, "blow-up check on max |rho/rho0 - 1|"),
     _p("fidelity", "sph", None, "liquid model: sph (SPH), linear (modal EMM, translation and "
        "pitch), frozen (rigid liquid) or auto (linear, switching to sph when the liquid "
@@ -524,7 +527,7 @@ def slosh_setup(values: dict) -> SloshSetup:
 
 
 _SPH_KEYS = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
-             "artificial_viscosity", "delta_sph", "wall", "density_error_limit")
+             "artificial_viscosity", "delta_sph", "wall", "density_error_limit", "wall_pressure")
 
 
 #: Largest particle count and neighbour-grid size a slosh FMU accepts (issue 7: a dx far
@@ -617,7 +620,7 @@ class SPHSloshModel:
         if self.solver.cfg.viscosity > 0.0:
             return self._slosh_load()
         fx, fy = self._to_inertial(phi, -wall.fx, -wall.fy)     # F_L = -A F'_C (eq. 15)
-        load = (fx, fy, -wall.mz)
+        load = (fx, fy, -wall.mz + self.solver.wall_field_torque(phi))
         if not all(math.isfinite(f) for f in load):
             raise SimulationDiverged(self.solver.time, "non-finite slosh load", math.nan)
         return load

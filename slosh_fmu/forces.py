@@ -40,6 +40,7 @@ import numpy as np
 from .boundaries import count_ghosts, ghost_velocity_gradient, make_ghosts
 from .kernels import dwdr, w_and_dwdr, w_and_f
 from .neighbours import build_cells, cell_of
+from .wall_field import add_wall_field
 
 
 class PairParams(NamedTuple):
@@ -327,7 +328,7 @@ def slot_gradients(order, n, grad_s, gparent, gcode, noslip):
 
 
 @nb.njit(cache=True)
-def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
+def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
     """The reference path of :func:`evaluate` (the gather loops, every pair visited from
     both sides): same arguments, same results to round-off. The liquid's right-hand side
     at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
@@ -340,7 +341,7 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
     mu = pp[5]
     n = x.shape[0]
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, noslip, pp)
+        x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
     nt = n + ng
     eps = np.zeros((nt, 3))
     if mu > 0.0:
@@ -365,7 +366,23 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
         o = order[k]
         if o < n:
             out[o, :] = out_s[k, :]
+    if wall_table is not None:
+        add_wall_field(x, y, m, length, height, pp[8], pp[9], pp[1], pp[2], wall_table, out)
     return out, ng
+
+
+@nb.njit(cache=True)
+def _ghost_params(pp, wall_table):
+    """The pair parameters for the ghosts: as given (SPEC §4's hydrostatic mirror), or
+    with gravity zero (the plain mirror) when the wall field (:mod:`slosh_fmu.wall_field`)
+    takes the hydrostatic correction's place."""
+    gxb = pp[8]
+    gyb = pp[9]
+    if wall_table is not None:
+        gxb = 0.0 * gxb
+        gyb = 0.0 * gyb
+    return (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, pp[10], pp[11],
+            pp[12], pp[13], pp[14])
 
 
 # ------------------------------------------------------------------ symmetric pair loops
@@ -642,7 +659,7 @@ interactions_sym_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym))
 
 
 @nb.njit(cache=True)
-def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
+def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
     """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
     particle, in input order, as an (n, 7) array (fx, fy, drho, xsph_x, xsph_y, wall_fx,
     wall_fy; see :func:`interactions`), and the number of ghosts made.
@@ -651,12 +668,14 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
     one cell sort of fluid and ghosts; data gathered in cell order with p/rho^2 and m/rho
     once per slot; the symmetric strain-rate pass if mu > 0 (eq. 7); the symmetric
     interaction pass (eqs. 5, 6, 11; threaded by coloured column blocks if ``parallel``);
-    rates scattered back. :func:`evaluate_gather` is the reference path.
+    rates scattered back. :func:`evaluate_gather` is the reference path. With a
+    ``wall_table`` (:func:`slosh_fmu.wall_field.field_table`) the ghosts are plain mirrors
+    and the wall field (F1) of :mod:`slosh_fmu.wall_field` is added instead.
     """
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = x.shape[0]
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, noslip, pp)
+        x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
     nt = n + ng
     pr = np.empty(nt)
     prc = np.empty(nt)
@@ -699,4 +718,6 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel):
                 out[o, c] = out_s[k, c]
             out[o, 5] = ms[k] * out_s[k, 5]
             out[o, 6] = ms[k] * out_s[k, 6]
+    if wall_table is not None:
+        add_wall_field(x, y, m, length, height, gxb, gyb, h, rs, wall_table, out)
     return out, ng

@@ -190,11 +190,12 @@ class MonolithicSolver:
     def slosh_load(self, phi: float | None = None) -> np.ndarray:
         """F_L, M_L on the tank (inertial, about C) from the liquid's current forces: the
         ghost-summed F'_C (equal to the d'Alembert form, SPEC §5) turned by A(phi)
-        (default: the tank's current angle)."""
+        (default: the tank's current angle), plus the wall field's torque (F3) of
+        :mod:`slosh_fmu.wall_field` when the scene uses it."""
         w = self.liquid.wall_load()
         phi = float(self.state.q[2]) if phi is None else float(phi)
         fx, fy = to_inertial(phi, -w.fx, -w.fy)
-        return np.array([fx, fy, -w.mz])
+        return np.array([fx, fy, -w.mz + self.liquid.wall_field_torque(phi)])
 
     def _accelerations(self, state: RigidBodyState, t: float, slosh: np.ndarray) -> np.ndarray:
         loads = slosh + self.load(t)
@@ -286,7 +287,8 @@ class MonolithicSolver:
                 "tank_potential": b.params.mass * b.params.gravity * float(self.state.q[1]),
                 "liquid_kinetic": self.liquid.kinetic_energy(),
                 "liquid_potential": self.liquid.potential_energy(),
-                "liquid_compression": self.liquid.compression_energy()}
+                "liquid_compression": self.liquid.compression_energy(),
+                "wall_field": self.liquid.wall_field_energy()}
 
 
 COUPLED_EXTRA = ("reaction_Fx", "reaction_Fy", "reaction_Mz", "total_px", "applied_impulse",

@@ -24,6 +24,8 @@ from .errors import ParameterError, check_choice, check_finite, check_positive, 
 
 SCENE_DIR = Path(__file__).with_name("scenes")
 WALLS = ("free-slip", "no-slip")
+#: how the walls hold the hydrostatic pressure (SPEC §4; :mod:`slosh_fmu.wall_field`)
+WALL_PRESSURES = ("ghost", "field")
 
 
 @dataclass(frozen=True)
@@ -88,7 +90,10 @@ class SPHSettings:
     ``h_over_dx``; ``sound_speed`` c0 (m/s, 0 = automatic, SPEC §2); ``dt`` fixed time step
     (s, 0 = adaptive from ``cfl`` and ``force_factor``); ``xsph`` the factor of eq. 11;
     ``artificial_viscosity`` Monaghan's alpha; ``delta_sph`` the density-diffusion delta;
-    ``wall`` free-slip or no-slip; ``density_error_limit`` the blow-up check on
+    ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
+    pressure: ``ghost`` (SPEC §4's hydrostatic mirror ghosts) or ``field`` (plain mirror
+    ghosts plus the conservative wall field of :mod:`slosh_fmu.wall_field`, which closes
+    the inviscid energy budget); ``density_error_limit`` the blow-up check on
     max |rho/rho0 - 1|; ``preset`` names the defaults used for keys not given.
     """
 
@@ -105,6 +110,7 @@ class SPHSettings:
     delta_sph: float = 0.0
     wall: str = "free-slip"
     density_error_limit: float = 0.2
+    wall_pressure: str = "ghost"
 
     def __post_init__(self):
         check_positive("sph.dx", self.dx)
@@ -119,6 +125,7 @@ class SPHSettings:
         check_range("sph.artificial_viscosity", self.artificial_viscosity, 0.0, 10.0)
         check_range("sph.delta_sph", self.delta_sph, 0.0, 1.0)
         check_choice("sph.wall", self.wall, WALLS)
+        check_choice("sph.wall_pressure", self.wall_pressure, WALL_PRESSURES)
         check_range("sph.density_error_limit", self.density_error_limit, 0.0, 1.0, lo_open=True)
 
     @classmethod
@@ -293,6 +300,7 @@ class SPHConfig:
     delta_sph: float
     noslip: bool
     density_error_limit: float
+    wall_pressure: str = "ghost"
 
     @property
     def dx_x(self) -> float:
@@ -326,7 +334,8 @@ def sph_config(tank: Tank, liquid: Liquid, sph: SPHSettings, max_accel: float = 
         kernel_id=info.id, h=h, support_radius=info.support * h, c0=c0, dt=sph.dt,
         cfl=sph.cfl, force_factor=sph.force_factor, xsph=sph.xsph,
         artificial_viscosity=sph.artificial_viscosity, delta_sph=sph.delta_sph,
-        noslip=sph.wall == "no-slip", density_error_limit=sph.density_error_limit)
+        noslip=sph.wall == "no-slip", density_error_limit=sph.density_error_limit,
+        wall_pressure=sph.wall_pressure)
 
 
 def natural_frequency_1(length: float, depth: float, gravity: float) -> float:

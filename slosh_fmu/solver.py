@@ -37,6 +37,7 @@ from .motion import motion_kinematics
 from .boundaries import wall_guard
 from .neighbours import build_cells, grid_for_tank
 from .scene import SPHConfig
+from .wall_field import field_table, wall_field_acceleration, wall_field_energy, wall_field_torque
 
 #: default :attr:`SPHSolver.resort_interval` (steps)
 RESORT_INTERVAL = 10
@@ -378,6 +379,9 @@ class SPHSolver:
         self.resort_interval = RESORT_INTERVAL
         self._pp_key = None
         self._pp = None
+        #: the wall field's table when cfg.wall_pressure is "field" (slosh_fmu.wall_field)
+        self._wall_table = (field_table(config.kernel_id) if config.wall_pressure == "field"
+                            else None)
         n = self.state.n
         self.rates = np.zeros((n, 7))
         self.ax = np.zeros(n)
@@ -409,8 +413,13 @@ class SPHSolver:
         return self._pp
 
     def _rates_at(self, x, y, vx, vy, rho, phi):
-        out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                           self.cfg.noslip, self._pair_tuple(phi), self.parallel)
+        if self._wall_table is None:
+            out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
+                               self.cfg.noslip, self._pair_tuple(phi), self.parallel)
+        else:
+            out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
+                               self.cfg.noslip, self._pair_tuple(phi), self.parallel,
+                               self._wall_table)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)
@@ -539,7 +548,7 @@ class SPHSolver:
         :class:`~slosh_fmu.motion.Prescribed`)."""
         spec = getattr(motion, "jit_spec", None)
         spec = spec() if spec is not None else None
-        if spec is None:
+        if spec is None or self._wall_table is not None:   # the wall field: step by step
             return None
         if self._vh is not None:
             raise RuntimeError("advance_prescribed between kick_drift and complete")
@@ -602,7 +611,33 @@ class SPHSolver:
         F_L = -A F'_C, M_L = -M_C (per unit width)."""
         load = self.dalembert_load()
         fx, fy = to_inertial(self.kin.phi, -load.fx, -load.fy)
-        return fx, fy, -load.mz
+        return fx, fy, -load.mz + self.wall_field_torque()
+
+    def wall_field_torque(self, phi: float | None = None) -> float:
+        """The wall field's torque on the tank, -dV/dphi ((F3) of
+        :mod:`slosh_fmu.wall_field`; 0 with the ghosts' hydrostatic pressure)."""
+        if self._wall_table is None:
+            return 0.0
+        s = self.state
+        return wall_field_torque(s.x, s.y, s.m, self.cfg, self.kin.phi if phi is None else phi)
+
+    def wall_field_energy(self) -> float:
+        """The wall field's potential energy V ((F2) of :mod:`slosh_fmu.wall_field`, J/m;
+        0 with the ghosts' hydrostatic pressure)."""
+        if self._wall_table is None:
+            return 0.0
+        s = self.state
+        return wall_field_energy(s.x, s.y, s.m, self.cfg, self.kin.phi)
+
+    def wall_field_power(self) -> float:
+        """The wall field's power on the liquid's relative motion at the last evaluation,
+        sum m a_field . v* (W/m; the energy ledger takes it out of P_nc, V accounts for it)."""
+        if self._wall_table is None:
+            return 0.0
+        s = self.state
+        ax, ay = wall_field_acceleration(s.x, s.y, self.cfg, self.kin.phi)
+        vx, vy = self._eval_v
+        return float(np.sum(s.m * (ax * vx + ay * vy)))
 
     def potential_energy(self) -> float:
         """Gravity's potential energy of the liquid, inertial frame, zero at y = 0 (J/m)."""
@@ -680,7 +715,7 @@ class SPHSolver:
     # -- state for rollback ----------------------------------------------------------------
     def snapshot(self) -> dict:
         """Everything needed to resume bit-identically (arrays copied)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel", "_pp", "_pp_key")})
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table")})
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""
