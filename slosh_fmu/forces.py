@@ -494,13 +494,19 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
     hgy = hydro * gyb
     av_c = alpha * c0 * h
     eps_h2 = 0.01 * h * h
+    # Unsigned slot indices: numba then drops the negative-index wraparound of every
+    # array access in the pair body (with the two passes, 20-30 % of the loop's time).
+    nbr = np.empty(xs.shape[0], np.uint64)
+    wbuf = np.empty(xs.shape[0])
+    fbuf = np.empty(xs.shape[0])
     for cy in range(ncy):
         for cx in range(xa, xb):
             cc = cy * ncx + cx
             if start[cc] == start[cc + 1]:
                 continue
             e_end, b0, b1 = _stencil_ranges(cc, cx, cy, ncx, ncy, start)
-            for i in range(start[cc], start[cc + 1]):
+            for ii in range(start[cc], start[cc + 1]):
+                i = np.uint64(ii)
                 gi = ghost[i]
                 xi = xs[i]
                 yi = ys[i]
@@ -525,16 +531,20 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
                 xsy = 0.0
                 wfx = 0.0
                 wfy = 0.0
+                # pass 1: the neighbours within the support, with their kernel values
+                # (the Gaussian's exp call then sits in a short loop: the long pair body
+                # below keeps its values in registers instead of spilling them around it)
+                nc = 0
                 for part in range(2):
                     if part == 0:
-                        j0 = i + 1
+                        j0 = ii + 1
                         j1 = e_end
                     else:
                         j0 = b0
                         j1 = b1
-                    for j in range(j0, j1):
-                        gj = ghost[j]
-                        if gi and gj:
+                    for jj in range(j0, j1):
+                        j = np.uint64(jj)
+                        if gi and ghost[j]:
                             continue
                         rx = xi - xs[j]
                         ry = yi - ys[j]
@@ -542,53 +552,68 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
                         if r2 >= rs2 or r2 < 1e-24:
                             continue
                         wv, f = w_and_f(kernel, math.sqrt(r2), h)
-                        gx = rx * f
-                        gy = ry * f
-                        dvx = vxi - vxs[j]
-                        dvy = vyi - vys[j]
-                        mix = gi or gj
-                        if mix:
-                            pt = prci + prc[j]
-                        else:
-                            pt = pri + pr[j]
-                        vr = dvx * rx + dvy * ry
-                        if use_av and vr < 0.0:
-                            pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
-                        # the pair's force per unit m_b on a (and per unit m_a on b, negated)
-                        px = -pt * gx
-                        py = -pt * gy
-                        if viscous:
-                            txx = exxi + emu[j, 0]
-                            txy = exyi + emu[j, 1]
-                            tyy = eyyi + emu[j, 2]
-                            px += txx * gx + txy * gy
-                            py += txy * gx + tyy * gy
-                        dr = dvx * gx + dvy * gy
-                        dd = 0.0
-                        if use_delta:
-                            dd = dcoef * (rhoi - rhos[j] - (hgx * rx + hgy * ry)) * f
-                        if not gi:
-                            mj = ms[j]
-                            vj = vol[j]
-                            fx += mj * px
-                            fy += mj * py
-                            drho += mj * dr + vj * dd
-                            wj = wv * vj
-                            xsx -= wj * dvx
-                            xsy -= wj * dvy
-                            if gj:
-                                wfx += mj * px
-                                wfy += mj * py
-                        if not gj:
-                            out[j, 0] -= mi * px
-                            out[j, 1] -= mi * py
-                            out[j, 2] += mi * dr - voli * dd
-                            wi = wv * voli
-                            out[j, 3] += wi * dvx
-                            out[j, 4] += wi * dvy
-                            if gi:
-                                out[j, 5] -= mi * px
-                                out[j, 6] -= mi * py
+                        k = np.uint64(nc)
+                        nbr[k] = j
+                        wbuf[k] = wv
+                        fbuf[k] = f
+                        nc += 1
+                # pass 2: each pair's terms, in the same order (the same sums)
+                for kk in range(nc):
+                    k = np.uint64(kk)
+                    j = nbr[k]
+                    wv = wbuf[k]
+                    f = fbuf[k]
+                    gj = ghost[j]
+                    rx = xi - xs[j]
+                    ry = yi - ys[j]
+                    r2 = rx * rx + ry * ry
+                    gx = rx * f
+                    gy = ry * f
+                    dvx = vxi - vxs[j]
+                    dvy = vyi - vys[j]
+                    mix = gi or gj
+                    if mix:
+                        pt = prci + prc[j]
+                    else:
+                        pt = pri + pr[j]
+                    vr = dvx * rx + dvy * ry
+                    if use_av and vr < 0.0:
+                        pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
+                    # the pair's force per unit m_b on a (and per unit m_a on b, negated)
+                    px = -pt * gx
+                    py = -pt * gy
+                    if viscous:
+                        txx = exxi + emu[j, 0]
+                        txy = exyi + emu[j, 1]
+                        tyy = eyyi + emu[j, 2]
+                        px += txx * gx + txy * gy
+                        py += txy * gx + tyy * gy
+                    dr = dvx * gx + dvy * gy
+                    dd = 0.0
+                    if use_delta:
+                        dd = dcoef * (rhoi - rhos[j] - (hgx * rx + hgy * ry)) * f
+                    if not gi:
+                        mj = ms[j]
+                        vj = vol[j]
+                        fx += mj * px
+                        fy += mj * py
+                        drho += mj * dr + vj * dd
+                        wj = wv * vj
+                        xsx -= wj * dvx
+                        xsy -= wj * dvy
+                        if gj:
+                            wfx += mj * px
+                            wfy += mj * py
+                    if not gj:
+                        out[j, 0] -= mi * px
+                        out[j, 1] -= mi * py
+                        out[j, 2] += mi * dr - voli * dd
+                        wi = wv * voli
+                        out[j, 3] += wi * dvx
+                        out[j, 4] += wi * dvy
+                        if gi:
+                            out[j, 5] -= mi * px
+                            out[j, 6] -= mi * py
                 out[i, 0] += fx
                 out[i, 1] += fy
                 out[i, 2] += drho

@@ -22,8 +22,10 @@ and, independently, summed from the ghost forces (:meth:`SPHSolver.wall_load`).
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numba as nb
 import numpy as np
@@ -252,80 +254,110 @@ def _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_now,
     return not dt_now < dt_floor
 
 
-@nb.njit(cache=True)
-def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_target, step_count,
-                    resort, mkind, mpar, pp, parallel, length, height, noslip, cmx, cmy, margin,
-                    xsph, gravity, dt_fixed, cfl, h, c0, force_factor, mu, rho0, rho_limit,
-                    dt_floor):
-    """The multi-step path of :meth:`SPHSolver.advance_prescribed`: whole steps under the
-    built-in motion ``(mkind, mpar)`` (:func:`~slosh_fmu.motion.motion_kinematics`) until
-    ``t_target`` or a failed health check, in one compiled loop. Each step is the step-by-
-    step path's sequence of the same compiled kernels (stable dt and :func:`step_towards`,
-    kick/drift/guard, the cell re-sort every ``resort`` steps, :func:`evaluate` with
-    gravity's body components at phi(t + dt), eq. 9's frame terms, the second half kick,
-    time = t + dt, the health checks), so it gives the same state to round-off.
+#: the modules whose compiled code the multi-step loop links in (numba's disk cache
+#: tracks only the source file of the cached function itself)
+_LINKED_MODULES = ("forces", "boundaries", "kernels", "neighbours", "eos", "frame", "motion",
+                   "wall_field")
 
-    Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step count,
-    steps taken, guard reflections summed, the last step's (dt, n_ghost, n_guard, jx, jy,
-    jm) and whether the last step passed the health checks."""
-    xmin = pp[10]
-    ymin = pp[11]
-    cell = pp[12]
-    ncx = pp[13]
-    ncy = pp[14]
-    steps = 0
-    guard_total = 0
-    dt = 0.0
-    n_ghost = -1
-    n_g = 0
-    jx = 0.0
-    jy = 0.0
-    jm = 0.0
-    healthy = True
-    dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
-    while time < t_target - 1e-12:
-        remaining = t_target - time
-        dt = _step_towards_jit(dt_next, remaining)
-        t_next = t_target if dt == remaining else time + dt
-        kx, ky, kphi, kvx, kvy, kom, kax, kay, kal = motion_kinematics(mkind, mpar, t_next)
-        # first half (SPHSolver.kick_drift)
-        vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
-            x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin)
-        guard_total += n_g
-        if resort > 0 and step_count % resort == 0:
-            order, same = cell_order(x, y, xmin, ymin, cell, ncx, ncy)
-            if not same:
-                x = x[order]
-                y = y[order]
-                m = m[order]
-                vxh = vxh[order]
-                vyh = vyh[order]
-                rhoh = rhoh[order]
-                vxp = vxp[order]
-                vyp = vyp[order]
-                rhop = rhop[order]
-        gxb, gyb = to_body_jit(kphi, 0.0, -gravity)
-        ppn = (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, xmin, ymin,
-               cell, ncx, ncy)
-        rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn, parallel)
-        evx = vxp
-        evy = vyp
-        # second half (SPHSolver.complete): frame terms (eq. 9) at t + dt, second kick
-        acx, acy = to_body_jit(kphi, kax, kay)
-        # every entry of ax, ay is rewritten (a re-sort needs no permutation of them)
-        relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
-                                         kom, kal, ax, ay)
-        vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
-        time = t_next
-        step_count += 1
-        steps += 1
+
+def _linked_sources_digest() -> str:
+    """SHA-256 of the sources in :data:`_LINKED_MODULES`: part of the multi-step loop's
+    cache key, so that an edit of a pair loop recompiles it (numba caches a function by
+    its own file's time stamp; the code it inlines from other files would go stale)."""
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for name in _LINKED_MODULES:
+        path = here / f"{name}.py"
+        digest.update(path.read_bytes() if path.exists() else name.encode())
+    return digest.hexdigest()
+
+
+def _make_advance_kernel(linked_digest: str):
+    """The compiled multi-step loop; ``linked_digest`` enters numba's cache key (the
+    index key hashes a closure's cell contents) and nothing else."""
+
+    @nb.njit(cache=True)
+    def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_target,
+                        step_count, resort, mkind, mpar, pp, parallel, length, height, noslip,
+                        cmx, cmy, margin, xsph, gravity, dt_fixed, cfl, h, c0, force_factor,
+                        mu, rho0, rho_limit, dt_floor):
+        """The multi-step path of :meth:`SPHSolver.advance_prescribed`: whole steps under
+        the built-in motion ``(mkind, mpar)`` (:func:`~slosh_fmu.motion.motion_kinematics`)
+        until ``t_target`` or a failed health check, in one compiled loop. Each step is the
+        step-by-step path's sequence of the same compiled kernels (stable dt and
+        :func:`step_towards`, kick/drift/guard, the cell re-sort every ``resort`` steps,
+        :func:`evaluate` with gravity's body components at phi(t + dt), eq. 9's frame
+        terms, the second half kick, time = t + dt, the health checks), so it gives the
+        same state to round-off.
+
+        Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step
+        count, steps taken, guard reflections summed, the last step's (dt, n_ghost,
+        n_guard, jx, jy, jm) and whether the last step passed the health checks."""
+        key = linked_digest  # noqa: F841  (the closure cell in the cache key)
+        xmin = pp[10]
+        ymin = pp[11]
+        cell = pp[12]
+        ncx = pp[13]
+        ncy = pp[14]
+        steps = 0
+        guard_total = 0
+        dt = 0.0
+        n_ghost = -1
+        n_g = 0
+        jx = 0.0
+        jy = 0.0
+        jm = 0.0
+        healthy = True
         dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
-        if not _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_next,
-                        dt_floor):
-            healthy = False
-            break
-    return (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-            dt, n_ghost, n_g, jx, jy, jm, healthy)
+        while time < t_target - 1e-12:
+            remaining = t_target - time
+            dt = _step_towards_jit(dt_next, remaining)
+            t_next = t_target if dt == remaining else time + dt
+            kx, ky, kphi, kvx, kvy, kom, kax, kay, kal = motion_kinematics(mkind, mpar, t_next)
+            # first half (SPHSolver.kick_drift)
+            vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
+                x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin)
+            guard_total += n_g
+            if resort > 0 and step_count % resort == 0:
+                order, same = cell_order(x, y, xmin, ymin, cell, ncx, ncy)
+                if not same:
+                    x = x[order]
+                    y = y[order]
+                    m = m[order]
+                    vxh = vxh[order]
+                    vyh = vyh[order]
+                    rhoh = rhoh[order]
+                    vxp = vxp[order]
+                    vyp = vyp[order]
+                    rhop = rhop[order]
+            gxb, gyb = to_body_jit(kphi, 0.0, -gravity)
+            ppn = (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, xmin, ymin,
+                   cell, ncx, ncy)
+            rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
+                                      parallel)
+            evx = vxp
+            evy = vyp
+            # second half (SPHSolver.complete): frame terms (eq. 9) at t + dt, second kick
+            acx, acy = to_body_jit(kphi, kax, kay)
+            # every entry of ax, ay is rewritten (a re-sort needs no permutation of them)
+            relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
+                                             kom, kal, ax, ay)
+            vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
+            time = t_next
+            step_count += 1
+            steps += 1
+            dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
+            if not _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_next,
+                            dt_floor):
+                healthy = False
+                break
+        return (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
+                dt, n_ghost, n_g, jx, jy, jm, healthy)
+
+    return _advance_kernel
+
+
+_advance_kernel = _make_advance_kernel(_linked_sources_digest())
 
 
 @dataclass
