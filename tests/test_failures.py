@@ -104,6 +104,7 @@ SLOSH_BAD = [
     ({"h_over_dx": 5.0}, ["h_over_dx", "5.0", "[0.8, 3]"]),
     ({"cfl": 0.0}, ["cfl", "0.0", "(0, 1]"]),
     ({"max_accel": NAN}, ["max_accel", "nan", "not finite"]),
+    ({"wall_pressure": "suction"}, ["wall_pressure", "'suction'", "ghost", "field"]),
 ]
 RIGID_BAD = [
     ({"mass": 0.0}, ["mass", "0.0", "> 0"]),
@@ -113,6 +114,7 @@ RIGID_BAD = [
     ({"max_step": 0.0}, ["max_step", "0.0", "> 0"]),
     ({"x0": NAN}, ["x0", "nan", "not finite"]),
     ({"push_omega": -1.0}, ["push_omega", "-1.0", "[0, 1e+06]"]),
+    ({"tank_step_factor": -0.1}, ["tank_step_factor", "-0.1", "[0, 2]"]),
 ]
 
 
