@@ -111,7 +111,7 @@ def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
         out[i, 3] = gyy
 
 
-def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
+def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, clip):
     # p / rho^2 of every slot once, not once per pair
     prho2 = np.empty(xs.shape[0])
     for k in range(xs.shape[0]):
@@ -121,7 +121,8 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
 
     ``fx, fy``: interaction acceleration (body components, gravity and frame terms not
     included); ``wall_f``: force of the ghosts on the particle (N/m); ``eps``: (n, 3)
-    strain rate (xx, xy, yy), read only when pp.mu > 0.
+    strain rate (xx, xy, yy), read only when pp.mu > 0; ``clip``: fluid-ghost pairs with
+    both pressures clamped at 0 (no suction at the walls; not with the wall field).
     """
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
     n = xs.shape[0]
@@ -141,7 +142,7 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
         vyi = vys[i]
         rhoi = rhos[i]
         pi_ = ps[i]
-        pi_pos = max(pi_, 0.0)
+        pi_pos = max(pi_, 0.0) if clip else pi_
         inv_rhoi2 = 1.0 / (rhoi * rhoi)
         mi = ms[i]
         if viscous:
@@ -176,7 +177,7 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out):
                     dvy = vyi - vys[j]
                     is_g = ghost[j]
                     if is_g:
-                        pterm = pi_pos * inv_rhoi2 + max(prho2[j], 0.0)
+                        pterm = pi_pos * inv_rhoi2 + (max(prho2[j], 0.0) if clip else prho2[j])
                     else:
                         pterm = pi_ * inv_rhoi2 + prho2[j]
                     vr = dvx * rx + dvy * ry
@@ -358,9 +359,10 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
             eps[k, 2] = gk[3] - gk[0]
     out_s = np.zeros((nt, 7))
     if parallel:
-        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s)
+        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s, wall_table is None)
     else:
-        interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s)
+        interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s,
+                            wall_table is None)
     out = np.empty((n, 7))
     for k in range(nt):
         o = order[k]
@@ -708,7 +710,9 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     for k in range(nt):
         inv2 = 1.0 / (rhos[k] * rhos[k])
         pr[k] = ps[k] * inv2
-        prc[k] = max(ps[k], 0.0) * inv2
+        # fluid-ghost pairs: no suction at the walls (clamped at 0), except with the wall
+        # field, which keeps the mirror pairs conservative (slosh_fmu.wall_field)
+        prc[k] = (max(ps[k], 0.0) if wall_table is None else ps[k]) * inv2
         vol[k] = ms[k] / rhos[k]
     if parallel:
         bounds = column_blocks(start, ncx, ncy, SYM_BLOCKS)

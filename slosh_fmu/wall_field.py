@@ -9,7 +9,10 @@ W_nc that no energy accounts for (the pendulum: 6.7 % of the swing energy at dx 
 :mod:`slosh_fmu.energy`).
 
 ``wall_pressure = "field"`` replaces it by a body force near each wall that depends on
-the particle's distance delta_w to the wall only. In the continuum, the plain mirror
+the particle's distance delta_w to the wall only, and keeps the ghosts' pressures as they
+are where SPEC §4's ghosts clamp them at zero (the clamp, against suction at the walls,
+does work too: at dx = 10 mm it fed the inviscid pendulum's spurious flow, W_nc 109 % of
+the swing energy with the clamp, 0.9 % without). In the continuum, the plain mirror
 misses, at a particle a distance delta from a wall with inward normal n, the pull of
 the images' hydrostatic excess 2 rho g_n delta' (delta' the image's depth, g_n = -g'.n):
 

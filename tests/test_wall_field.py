@@ -106,12 +106,13 @@ def test_rest_state_the_field_holds_the_bottom_layers(kernel, h_over_dx, bound):
 
 def test_pendulum_energy_budget_closes_with_the_field():
     """The pendulum scene (XSPH off, inviscid) at dx = 20 mm over one swing with
-    wall_pressure = field: E + V_field changes only by the work of what is not
-    conservative (clipping of negative ghost pressures), which stays below 0.5 % of the
-    swing's kinetic energy (measured 0.01 % over 1 s, 0.2 % over 4.5 s; with the ghosts'
-    hydrostatic pressure 0.34 % and 6.7 %: test_monolithic), and the budget closes to the
-    time integration's error (measured 0.2 % over 4.5 s, 0.01 % at dt / 2). The slosh
-    torque the tank feels includes (F3): both load paths agree."""
+    wall_pressure = field (plain mirror ghosts, their pressures not clamped, the wall
+    field): E + V_field changes only by what the time integration does not conserve;
+    P_nc's work stays below 0.5 % of the swing's kinetic energy (measured 0.01 % over 1 s,
+    0.2 % over 4.5 s, 0.00 % at dt / 2; with the ghosts' hydrostatic pressure 0.34 % and
+    6.7 %: test_monolithic), and the budget closes to 0.5 % (measured 0.2 % over 4.5 s,
+    0.01 % at dt / 2). The slosh torque the tank feels includes (F3): both load paths
+    agree."""
     scene = load_scene("pendulum").replace(sph={"dx": 0.02, "wall_pressure": "field"})
     mono = MonolithicSolver.from_scene(scene)
     ledger = EnergyLedger(mono)
