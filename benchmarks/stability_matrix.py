@@ -15,7 +15,8 @@ Schemes: the monolithic solver (``slosh_fmu.monolithic``) and the masters over t
 - the pendulum scene released from 80 degrees (clean preset, c0 = 30 m/s).
 
 The masters run with the tank-wall limit on H (``slosh_fmu.coupling``, default);
-``--no-wall-limit`` reproduces the matrix without it.
+``--no-wall-limit`` reproduces the matrix without it; ``--wall-pressure field`` runs every
+condition with the conservative wall field (``slosh_fmu.wall_field``).
 
 A run is *unstable* when it stops (a step check fails in the liquid or the master cannot
 continue) or when its momentum balance or its error against the monolithic run is off by
@@ -207,6 +208,8 @@ def main(argv=None) -> None:
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--no-wall-limit", action="store_true",
                     help="masters without the tank-wall limit on H (as before issue 7's fix)")
+    ap.add_argument("--wall-pressure", default=None, choices=("ghost", "field"),
+                    help="override every condition's [sph] wall_pressure")
     ap.add_argument("--table-only", action="store_true",
                     help="rebuild the table from the CSV and the saved series, run nothing")
     ap.add_argument("--work", default="", help="folder for the FMUs and the runs' time series "
@@ -232,6 +235,8 @@ def main(argv=None) -> None:
             p = {k: v for k, v in c.items()}
             for k in ("tank", "liquid", "sph", "body"):
                 p.setdefault(k, None)
+            if args.wall_pressure:
+                p["sph"] = {**(p["sph"] or {}), "wall_pressure": args.wall_pressure}
             p.update(point_id=pid, scheme=scheme, fmu_dir=fmu_dir, wall_limit=not args.no_wall_limit,
                      series=str((series_dir / f"{pid:04d}.csv").resolve()))
             points.append(p)
@@ -280,6 +285,7 @@ def main(argv=None) -> None:
             + (f"{len(rows)} runs (table rebuilt from the CSV). " if args.table_only else
                f"{len(rows)} runs ({len(points)} in this call, {wall:.0f} s wall on "
                f"{args.workers or 1} worker(s)). ")
+            + (f"wall_pressure = {args.wall_pressure} in every condition. " if args.wall_pressure else "")
             + ("Masters without the tank-wall limit. " if args.no_wall_limit else
                "Masters with the tank-wall limit (H split into substeps of omega_w h <= 0.25; "
                "the most substeps per step in brackets). ")
