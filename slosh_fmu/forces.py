@@ -216,9 +216,14 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
 
 
 # Each pair loop is compiled twice: threaded (prange over particles) and serial. Below
-# PARALLEL_MIN_PARTICLES the threads' start-up and join cost more than they save (and an
-# oversubscribed machine stalls them badly), so small problems take the serial one.
-PARALLEL_MIN_PARTICLES = 4000
+# PARALLEL_MIN_PARTICLES the threads' start-up and join cost more than they save, so small
+# problems take the serial one. Measured on the idle 2-core machine (speed_core.py
+# --crossover, benchmarks/results/realtime_threads_crossover.md): two threads already
+# pay at 500 particles (evaluate 1.14x with Wendland C2, 1.38x with the Gaussian; whole
+# step 1.15-1.43x), and more at 1000-4000 (1.2-1.6x). A machine whose other core is busy
+# stalls the threaded loops (~16 ms a call): run with one thread there (--threads 1,
+# NUMBA_NUM_THREADS=1; the sweep workers do).
+PARALLEL_MIN_PARTICLES = 500
 
 
 def _serial_copy(fn):
