@@ -58,9 +58,7 @@ def field_table(kernel_id: int) -> np.ndarray:
     if kernel_id not in _TABLES:
         support = next(k.support for k in KERNELS.values() if k.id == kernel_id)
         s = np.linspace(0.0, support, TABLE_POINTS)
-        xs = np.linspace(-support, support, 2 * TABLE_POINTS - 1)
-        w1 = np.array([np.trapezoid([w(kernel_id, math.hypot(x, u), 1.0) for x in xs], xs)
-                       for u in s])
+        w1 = _projected_kernel(kernel_id, s, np.linspace(-support, support, 2 * TABLE_POINTS - 1))
         ds = np.diff(s)
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (w1[1:] + w1[:-1]) * ds)])
         gt = 2.0 * (cum[-1] - cum)
@@ -68,6 +66,20 @@ def field_table(kernel_id: int) -> np.ndarray:
         psi = cum_g[-1] - cum_g
         _TABLES[kernel_id] = np.vstack([gt, psi])
     return _TABLES[kernel_id]
+
+
+@nb.njit(cache=True)
+def _projected_kernel(kernel_id, s, xs):
+    """W1(s) = int W(sqrt(x^2 + s^2), h = 1) dx by the trapezoidal rule on ``xs``."""
+    out = np.empty(s.shape[0])
+    dx = xs[1] - xs[0]
+    for i in range(s.shape[0]):
+        acc = 0.0
+        for j in range(xs.shape[0]):
+            v = w(kernel_id, math.sqrt(xs[j] * xs[j] + s[i] * s[i]), 1.0)
+            acc += 0.5 * v if (j == 0 or j == xs.shape[0] - 1) else v
+        out[i] = acc * dx
+    return out
 
 
 @nb.njit(cache=True, inline="always")
