@@ -66,7 +66,8 @@ def test_numba_and_numpy_paths_agree_and_the_force_is_minus_grad_v():
             vm = wall_field_energy(s.x, s.y, s.m, cfg, phi)
             arr[i] += eps
             # Psi is the exact integral of the interpolated Gt: V is the force's potential
-            assert -(vp - vm) / (2 * eps) == pytest.approx(s.m[i] * acc[i], rel=1e-6, abs=1e-9)
+            # (abs: the difference quotient's round-off, 1e-16 V / eps ~ 1e-8 here)
+            assert -(vp - vm) / (2 * eps) == pytest.approx(s.m[i] * acc[i], rel=1e-6, abs=1e-6)
     # (F3): the torque is -dV/dphi
     d = 1e-6
     dv = (wall_field_energy(s.x, s.y, s.m, cfg, phi + d) - wall_field_energy(s.x, s.y, s.m, cfg, phi - d)) / (2 * d)
