@@ -149,7 +149,7 @@ def _cosim(args) -> int:
               "vx": [(t, refs["vx_rigid"], "fully filled"), (t, refs["vx_linear"], "linear mechanical model")]}
     subs = int(r.table["substeps"].max()) if len(r.table) else 1
     title = (f"{scene.name}: co-simulation, {args.master}, H = {args.step:g} s"
-             + (f" ({subs} substeps, tank-wall limit)" if subs > 1 else ""))
+             + (f" in {subs} substeps" if subs > 1 else ""))
     plots.plot_histories(r.table, out / "tank_motion.png", columns=("x", "vx"), reference=series, title=title)
     plots.plot_histories(r.table, out / "coupling.png", columns=("slosh_Fx_mean", "iterations"), title=title)
     print(f"{scene.name}: {r.message}; {len(t) - 1} communication steps, {r.wall_time:.1f} s wall; "
