@@ -339,10 +339,9 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
 
 #: The rigid FMU's load inputs, in the order ``RigidTankModel`` takes them.
 RIGID_LOAD_INPUTS = ("slosh_Fx", "slosh_Fy", "slosh_Mz", "ext_Fx", "ext_Fy", "ext_Mz")
-_LOAD_INPUTS = RIGID_LOAD_INPUTS
 _STIFFNESS = tuple(n for n, _, _ in WALL_STIFFNESS)
 _STATE_OUT = dict(init=(), depends=())
-_ACC_OUT = dict(init=_LOAD_INPUTS, depends=_LOAD_INPUTS)
+_ACC_OUT = dict(init=RIGID_LOAD_INPUTS, depends=RIGID_LOAD_INPUTS)
 
 #: The rigid-tank FMU's variables, in value-reference order. Mass and inertia are those
 #: of the empty tank in the basis of the slosh forces (per tank width, like them).

@@ -445,13 +445,8 @@ class SPHSolver:
         return self._pp
 
     def _rates_at(self, x, y, vx, vy, rho, phi):
-        if self._wall_table is None:
-            out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                               self.cfg.noslip, self._pair_tuple(phi), self.parallel)
-        else:
-            out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                               self.cfg.noslip, self._pair_tuple(phi), self.parallel,
-                               self._wall_table)
+        out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
+                           self.cfg.noslip, self._pair_tuple(phi), self.parallel, self._wall_table)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)

@@ -121,7 +121,7 @@ def add_wall_field(x, y, m, length, height, gxb, gyb, h, rs, table, out):
         out[i, 6] += m[i] * ay
 
 
-def _wall_terms(x, y, cfg, gxb, gyb, row):
+def _wall_terms(x, y, cfg, row):
     """Gt (row 0) or Psi (row 1) at each particle's distance to the left wall, the right
     wall, the floor and the lid. Gt is interpolated linearly (as :func:`add_wall_field`),
     Psi as its exact integral (piecewise quadratic), so that -dPsi/ds = Gt holds exactly
@@ -144,27 +144,30 @@ def _wall_terms(x, y, cfg, gxb, gyb, row):
     return f(x), f(cfg.length - x), f(y), f(cfg.height - y)
 
 
+def _potential(x, y, m, cfg, gxb, gyb) -> float:
+    """sum_a m_a h sum_w g_n,w Psi(delta_a,w / h) of (F2) for body-frame gravity
+    (gxb, gyb); V is linear in it."""
+    left, right, floor, lid = _wall_terms(x, y, cfg, 1)
+    return float(np.sum(m * cfg.h * (-gxb * left + gxb * right - gyb * floor + gyb * lid)))
+
+
 def wall_field_energy(x, y, m, cfg, phi: float) -> float:
     """V of (F2) (J per unit width) at tank angle ``phi``."""
-    gxb, gyb = _gravity_body(cfg.gravity, phi)
-    left, right, floor, lid = _wall_terms(x, y, cfg, gxb, gyb, 1)
-    return float(np.sum(m * cfg.h * (-gxb * left + gxb * right - gyb * floor + gyb * lid)))
+    return _potential(x, y, m, cfg, *_gravity_body(cfg.gravity, phi))
 
 
 def wall_field_torque(x, y, m, cfg, phi: float) -> float:
     """M_phi = -dV/dphi of (F3) (N m per unit width): V is linear in g', and
     dg'/dphi = (g'_y, -g'_x)."""
     gxb, gyb = _gravity_body(cfg.gravity, phi)
-    dgx, dgy = gyb, -gxb
-    left, right, floor, lid = _wall_terms(x, y, cfg, gxb, gyb, 1)
-    return -float(np.sum(m * cfg.h * (-dgx * left + dgx * right - dgy * floor + dgy * lid)))
+    return -_potential(x, y, m, cfg, gyb, -gxb)
 
 
 def wall_field_acceleration(x, y, cfg, phi: float):
     """(F1) per particle as arrays (ax, ay) (m/s^2), the numpy twin of
     :func:`add_wall_field` (the energy ledger's and the tests' path)."""
     gxb, gyb = _gravity_body(cfg.gravity, phi)
-    left, right, floor, lid = _wall_terms(x, y, cfg, gxb, gyb, 0)
+    left, right, floor, lid = _wall_terms(x, y, cfg, 0)
     return -gxb * left - gxb * right, -gyb * floor - gyb * lid
 
 
