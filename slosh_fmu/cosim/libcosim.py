@@ -1,17 +1,19 @@
-"""The slosh and rigid-tank FMUs run by libcosim, an independent FMI importer (issue 4).
+"""The slosh FMU and the FMU it rides on, run by libcosim, an independent FMI importer.
 
 libcosim (the Open Simulation Platform's co-simulation engine, through ``libcosimpy``)
-loads the two FMUs with its own FMI code (FMI Library), so a run here checks the FMUs
-against an importer other than fmpy. Two ways in:
+loads the FMUs with its own FMI code (FMI Library), so a run here checks the FMUs
+against an importer other than fmpy. The liquid rides on an FMU in the rigid tank's role:
+RigidTank.fmu, or any FMU with its kinematic outputs and slosh-load inputs, such as the
+Structure FMU written in C. Two ways in:
 
 - :func:`run_by_hand`: an execution built call by call: both FMUs added as local slaves,
   parameters set as initial values, the tank's kinematics connected to the liquid's
   same-named inputs (``x, y, phi, vx, vy, omega, ax, ay, alpha``) and the slosh load to the
   tank's (``slosh_Fx, slosh_Fy, slosh_Mz``; ``force="mean"`` connects the step-averaged
   ``slosh_F*_mean`` outputs to them instead);
-- :func:`run_ssp`: the execution libcosim builds from an SSP 1.0 ``.ssd`` file (the one
-  ``build_fmu.py`` writes for paper case C; :func:`ssd_with_parameters` writes a copy with
-  other parameter values, :func:`ssd_parameters` reads them back).
+- :func:`run_ssp`: the execution libcosim builds from an SSP 1.0 ``.ssd`` file (the ones
+  ``build_fmu.py`` writes: ``paper-c.ssd``, ``tld.ssd``; :func:`ssd_with_parameters` writes
+  a copy with other parameter values, :func:`ssd_parameters` reads them back).
 
 libcosim's fixed-step algorithm is a Jacobi scheme: every slave steps [t_n, t_n + H] from
 the inputs transferred at t_n, the outputs read right after each step. Time is an integer
@@ -22,7 +24,8 @@ one row per communication point t_1 ... t_N (libcosim's C API gives no hook betw
 initialisation and the first step, so t_0 is not recorded).
 
 Parameters are checked here first, with the FMUs' own checks (``slosh_fmu.fmi.parameters.slosh_setup``
-and ``rigid_setup``), and a bad one raises :class:`~slosh_fmu.errors.ParameterError`:
+and ``rigid_setup``; any other FMU is initialised once through fmpy, :func:`dry_initialise`),
+and a bad one raises :class:`~slosh_fmu.errors.ParameterError`:
 libcosim (libcosimpy 0.0.6) initialises its slaves in worker threads that do not catch,
 so an FMU that refuses its parameters at ``exitInitializationMode`` aborts the whole
 process (``terminate called after throwing an instance of 'cosim::error'``).
@@ -37,6 +40,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -47,6 +51,9 @@ from types import SimpleNamespace
 from xml.etree import ElementTree as ET
 
 import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
 from ..errors import ParameterError, SloshError, check_choice, check_positive
 from ..fmi.parameters import rigid_setup, slosh_setup
@@ -74,9 +81,12 @@ except ImportError as _exc:
 #: Outputs recorded at each communication point: (component role, variable name).
 RECORD = (tuple(("rigid", n) for n in KINEMATICS)
           + tuple(("slosh", n) for n in LOADS + MEAN_LOADS + ("eta_left", "eta_right", "liquid_px")))
-#: Instance names of the two slaves in :func:`run_by_hand` (those of build_fmu.py's .ssd).
+#: Instance names of the two slaves in :func:`run_by_hand` (those of build_fmu.py's
+#: paper-c.ssd); another FMU in the rigid role is named by its file's stem in lower case.
 INSTANCES = {"slosh": "slosh", "rigid": "tank"}
 FMU_FILES = {"slosh": "SloshTank.fmu", "rigid": "RigidTank.fmu"}
+#: modelName of the slosh FMU and of the rigid-tank FMU (their checks are in Python).
+SLOSH_MODEL, RIGID_MODEL = "SloshTank", "RigidTank"
 FORCES = ("instant", "mean")
 NANOSECONDS = 1_000_000_000
 INPUT, PARAMETER = 0, 1  # libcosim's causality codes (libcosimpy CosimVariableCausality)
@@ -161,14 +171,63 @@ def _simulate(execution, indices: dict, n_steps: int, step_ns: int) -> np.ndarra
     return table
 
 
-def check_parameters(slosh_params: dict, rigid_params: dict) -> None:
+def check_parameters(slosh_params: dict, rigid_params: dict, rigid_fmu=None) -> None:
     """Raise :class:`ParameterError` (naming the parameter, its value and what is allowed)
-    if the FMUs would refuse these parameters; unknown names are left to the FMU."""
-    for specs, params, setup in ((SLOSH_TANK_VARIABLES, slosh_params, slosh_setup),
-                                 (RIGID_TANK_VARIABLES, rigid_params, rigid_setup)):
+    if the FMUs would refuse these parameters; unknown names are left to the FMU.
+    ``rigid_fmu``: the path of the FMU in the rigid role when it is not RigidTank.fmu; it
+    is then initialised once through fmpy with ``rigid_params`` (:func:`dry_initialise`)."""
+    checks = [(SLOSH_TANK_VARIABLES, slosh_params, slosh_setup)]
+    if rigid_fmu is None or read_model_description(str(rigid_fmu)).modelName == RIGID_MODEL:
+        checks.append((RIGID_TANK_VARIABLES, rigid_params, rigid_setup))
+    else:
+        dry_initialise(rigid_fmu, rigid_params)
+    for specs, params, setup in checks:
         values = start_values(specs)
         values.update({k: v for k, v in params.items() if k in values})
         setup(values)
+
+
+def dry_initialise(fmu, params: dict) -> None:
+    """Instantiate the FMU ``fmu`` through fmpy, set ``params`` and initialise it, then
+    free it; raise :class:`ParameterError` with the FMU's messages if it refuses (a C FMU
+    with its own checks, for which there is no Python copy of them to call)."""
+    md = read_model_description(str(fmu))
+    variables = {v.name: v for v in md.modelVariables}
+    unzipped = extract(str(fmu))
+    messages = []
+
+    def log(env, name, status, category, message):
+        messages.append(message.decode(errors="replace"))
+
+    logger = fmi2CallbackLoggerTYPE(log)
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = logger
+    callbacks.allocateMemory = defaultCallbacks.allocateMemory
+    callbacks.freeMemory = defaultCallbacks.freeMemory
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="check")
+    try:
+        slave.instantiate(callbacks=callbacks, loggingOn=False)
+        try:
+            slave.setupExperiment(startTime=0.0)
+            for name, value in params.items():
+                var = variables.get(name)
+                if var is None or var.causality not in ("parameter", "input"):
+                    raise ParameterError(f"{md.modelName} ({fmu}) has no parameter {name!r}")
+                setter = {"Real": (slave.setReal, float), "Integer": (slave.setInteger, int),
+                          "Enumeration": (slave.setInteger, int),
+                          "Boolean": (slave.setBoolean, bool)}.get(var.type, (slave.setString, str))
+                setter[0]([var.valueReference], [setter[1](value)])
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            slave.terminate()
+        except FMICallException as exc:
+            raise ParameterError(f"{md.modelName} ({fmu}) refused its parameters {params}: "
+                                 f"{'; '.join(messages[-3:]) or exc}") from None
+        finally:
+            slave.freeInstance()
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)
 
 
 def _steps(step: float, duration: float) -> tuple[int, int]:
@@ -182,57 +241,94 @@ def _steps(step: float, duration: float) -> tuple[int, int]:
 # --------------------------------------------------------------------------------------
 # The two ways in
 # --------------------------------------------------------------------------------------
+def rigid_instance(rigid_fmu: str) -> str:
+    """The instance name of the FMU in the rigid role in :func:`run_by_hand`: ``tank`` for
+    RigidTank.fmu, else the file's stem in lower case (``structure`` for Structure.fmu)."""
+    return INSTANCES["rigid"] if rigid_fmu == FMU_FILES["rigid"] else Path(rigid_fmu).stem.lower()
+
+
 def run_by_hand(fmu_dir, slosh_params: dict, rigid_params: dict, step: float, duration: float,
-                *, force: str = "instant", isolated: bool = False) -> np.ndarray:
-    """Couple ``<fmu_dir>/SloshTank.fmu`` and ``RigidTank.fmu`` in a libcosim execution
-    built by hand and run it for ``duration`` s with the communication step ``step`` s.
+                *, force: str = "instant", isolated: bool = False,
+                rigid_fmu: str = FMU_FILES["rigid"]) -> np.ndarray:
+    """Couple ``<fmu_dir>/SloshTank.fmu`` and ``<fmu_dir>/<rigid_fmu>`` (default
+    RigidTank.fmu; any FMU with its kinematic outputs and slosh-load inputs, for example
+    Structure.fmu) in a libcosim execution built by hand and run it for ``duration`` s with
+    the communication step ``step`` s.
 
     ``slosh_params`` / ``rigid_params`` are the FMUs' parameters by name (as
-    ``slosh_fmu.fmi.parameters.fmu_parameters`` gives them); ``force`` is ``'instant'`` (the
-    slosh FMU's ``slosh_F*`` into the tank's ``slosh_F*``) or ``'mean'`` (its
-    ``slosh_F*_mean``). Returns the structured array described in the module docstring.
+    ``slosh_fmu.fmi.parameters.fmu_parameters`` or ``slosh_fmu.fmi.tld.tld_parameters``
+    give them); ``force`` is ``'instant'`` (the slosh FMU's ``slosh_F*`` into the tank's
+    ``slosh_F*``) or ``'mean'`` (its ``slosh_F*_mean``). Returns the structured array
+    described in the module docstring.
     """
     check_choice("force", force, FORCES)
     step_ns, n_steps = _steps(step, duration)
-    paths = {role: Path(fmu_dir, f) for role, f in FMU_FILES.items()}
+    files = {"slosh": FMU_FILES["slosh"], "rigid": str(rigid_fmu)}
+    instances = {"slosh": INSTANCES["slosh"], "rigid": rigid_instance(str(rigid_fmu))}
+    paths = {role: Path(fmu_dir, f) for role, f in files.items()}
     missing = [str(p) for p in paths.values() if not p.is_file()]
     if missing:
         raise ParameterError(f"fmu_dir = {str(fmu_dir)!r} lacks {missing}; build them with "
                              "`python build_fmu.py --out DIR`")
-    check_parameters(slosh_params, rigid_params)
+    check_parameters(slosh_params, rigid_params,
+                     None if files["rigid"] == FMU_FILES["rigid"] else paths["rigid"])
     if isolated:
         return _run_isolated("run_by_hand", fmu_dir=str(fmu_dir), slosh_params=slosh_params,
-                             rigid_params=rigid_params, step=step, duration=duration, force=force)
+                             rigid_params=rigid_params, step=step, duration=duration, force=force,
+                             rigid_fmu=str(rigid_fmu))
     lc = _libcosim()
     execution = lc.Execution.from_step_size(step_ns)
     slaves, indices = {}, {}
     for role, path in paths.items():
-        slaves[role] = lc.LocalSlave(str(path.resolve()), INSTANCES[role])
+        slaves[role] = lc.LocalSlave(str(path.resolve()), instances[role])
         indices[role] = execution.add_local_slave(slaves[role])
         if indices[role] < 0:
-            raise _fail(f"adding {path.name} as slave {INSTANCES[role]!r}")
+            raise _fail(f"adding {path.name} as slave {instances[role]!r}")
     refs = {role: _variables(execution, i) for role, i in indices.items()}
-    _set_initial(execution, indices["slosh"], INSTANCES["slosh"], refs["slosh"], slosh_params)
-    _set_initial(execution, indices["rigid"], INSTANCES["rigid"], refs["rigid"], rigid_params)
+    _set_initial(execution, indices["slosh"], instances["slosh"], refs["slosh"], slosh_params)
+    _set_initial(execution, indices["rigid"], instances["rigid"], refs["rigid"], rigid_params)
     sources = LOADS if force == "instant" else MEAN_LOADS
     links = ([("rigid", n, "slosh", n) for n in KINEMATICS]
              + [("slosh", s, "rigid", t) for s, t in zip(sources, LOADS)])
     for a, out, b, inp in links:
         if execution.connect_real_variables(indices[a], refs[a][out][0], indices[b], refs[b][inp][0]) != 0:
-            raise _fail(f"connecting {INSTANCES[a]}.{out} -> {INSTANCES[b]}.{inp}")
+            raise _fail(f"connecting {instances[a]}.{out} -> {instances[b]}.{inp}")
     return _simulate(execution, indices, n_steps, step_ns)
 
 
+def ssd_roles(ssd_path) -> dict:
+    """role -> (component name, FMU path) of an .ssd's two components: ``slosh`` the
+    component whose FMU is SloshTank, ``rigid`` the other one."""
+    path = Path(ssd_path)
+    comps = {c.get("name"): path.parent / c.get("source")
+             for c in ET.parse(path).getroot().iter(f"{{{SSD_NS['ssd']}}}Component")}
+    models = {}
+    for name, source in comps.items():
+        if not source.is_file():
+            raise ParameterError(f"{path}: component {name!r} references {source}, which is not a file")
+        models[name] = read_model_description(str(source)).modelName
+    slosh = [n for n, m in models.items() if m == SLOSH_MODEL]
+    if len(comps) != 2 or len(slosh) != 1:
+        raise ParameterError(f"{path} must hold two components, one of them a {SLOSH_MODEL} FMU; "
+                             f"it has {models}")
+    other = next(n for n in comps if n != slosh[0])
+    return {"slosh": (slosh[0], comps[slosh[0]]), "rigid": (other, comps[other])}
+
+
 def run_ssp(ssd_path, step: float, duration: float, *, isolated: bool = False) -> np.ndarray:
-    """Run the system of an SSP ``.ssd`` file (components ``slosh`` and ``tank``, as
-    build_fmu.py names them) with libcosim's fixed-step algorithm at ``step`` s (which
+    """Run the system of an SSP ``.ssd`` file (two components: SloshTank and the FMU it
+    rides on, :func:`ssd_roles`) with libcosim's fixed-step algorithm at ``step`` s (which
     overrides the file's own) for ``duration`` s. Returns the array of :func:`run_by_hand`."""
     path = Path(ssd_path)
     if not path.is_file():
         raise ParameterError(f"ssd_path = {str(ssd_path)!r} is not a file")
     step_ns, n_steps = _steps(step, duration)
+    roles = ssd_roles(path)
     params = ssd_parameters(path)
-    check_parameters(params.get(INSTANCES["slosh"], {}), params.get(INSTANCES["rigid"], {}))
+    rigid_name, rigid_path = roles["rigid"]
+    is_rigid_tank = read_model_description(str(rigid_path)).modelName == RIGID_MODEL
+    check_parameters(params.get(roles["slosh"][0], {}), params.get(rigid_name, {}),
+                     None if is_rigid_tank else rigid_path)
     if isolated:
         return _run_isolated("run_ssp", ssd_path=str(path), step=step, duration=duration)
     try:
@@ -240,7 +336,7 @@ def run_ssp(ssd_path, step: float, duration: float, *, isolated: bool = False) -
     except AssertionError:
         raise _fail(f"loading {path}") from None
     indices = {}
-    for role, name in INSTANCES.items():
+    for role, (name, _) in roles.items():
         indices[role] = execution.slave_index_from_instance_name(name)
         if indices[role] is None:
             names = [s.name.decode() for s in execution.slave_infos()]
@@ -329,6 +425,9 @@ def _fmu_parameter_types(fmu: Path) -> dict:
 _CHILD = """
 import json, sys
 import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from slosh_fmu.cosim import libcosim as r
 args = json.loads(sys.argv[1])
 out = args.pop("_out")
