@@ -218,9 +218,12 @@ def receptance(system: TLDSystem, omega, liquid: str = "linear") -> np.ndarray:
     else:
         mn, wn, zn = system.modal_masses, system.slosh_omega, system.slosh_zeta
         ss = s[..., None]
-        slosh = mn * ss**2 * (wn**2 + 2 * zn * wn * ss) / (ss**2 + 2 * zn * wn * ss + wn**2)
-        Z = ((system.mass + system.rigid_mass) * s**2 + system.damping * s + system.stiffness
-             + slosh.sum(axis=-1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slosh = mn * ss**2 * (wn**2 + 2 * zn * wn * ss) / (ss**2 + 2 * zn * wn * ss + wn**2)
+            Z = ((system.mass + system.rigid_mass) * s**2 + system.damping * s + system.stiffness
+                 + slosh.sum(axis=-1))
+            # at an undamped mode's own frequency its term is infinite: the floor stands still
+            return np.where(np.isfinite(Z), 1.0 / Z, 0.0)
     return 1.0 / Z
 
 
@@ -252,7 +255,8 @@ class Peak:
 def peaks(system: TLDSystem, liquid: str = "linear", omega_range=None, n_grid: int = 4001) -> list[Peak]:
     """The local maxima of :func:`amplification` in ``omega_range`` (rad/s; default
     0.5 to 1.5 times the structure's frequency), located on a grid of ``n_grid`` points
-    and refined to 1e-10 rad/s (bounded Brent)."""
+    and refined by bounded Brent (the frequency to ~1e-8 relative, the height to
+    round-off: the curve is flat at its top)."""
     lo, hi = omega_range or (0.5 * system.structure_omega, 1.5 * system.structure_omega)
     grid = np.linspace(lo, hi, int(n_grid))
     a = amplification(system, grid, liquid)
@@ -430,6 +434,27 @@ def fit_damper(system: TLDSystem, omegas, amplifications, zeta0: float = 0.01) -
     return DamperFit(float(scale * w1), float(zeta), float(scale - 1.0),
                      float(np.sqrt(np.mean(np.expm1(best.fun) ** 2))))
 
+
+
+def fit_decay(system: TLDSystem, t, x, x0: float, zeta0: float = 0.01) -> DamperFit:
+    """Fit the equivalent damper's first-mode frequency and damping ratio so that the
+    closed-form free decay (:func:`forced_response` with F0 = 0 from ``x0``) matches a
+    measured floor displacement x(t) (m) at times t (s); least squares on x, omega within
+    +-30 % of linear theory's; misfit: rms of the residual over rms of x."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    w1 = float(system.tank.omega[0])
+
+    def resid(p):
+        return (forced_response(system.with_damper(p[0] * w1, p[1]), t, 0.0, 0.0, x0=x0) - x) / abs(x0)
+
+    best = None
+    for z in (zeta0, 0.002, 0.05):
+        r = least_squares(resid, [1.0, z], bounds=([0.7, 0.0], [1.3, 2.0]), x_scale=[0.01, 0.01])
+        if best is None or r.cost < best.cost:
+            best = r
+    scale, zeta = best.x
+    misfit = float(np.sqrt(np.mean((best.fun * abs(x0)) ** 2)) / np.sqrt(np.mean(x**2)))
+    return DamperFit(float(scale * w1), float(zeta), float(scale - 1.0), misfit)
 
 
 def tank_b_damper(mass: float = 5000.0, zeta: float = 0.01) -> TLDSystem:
