@@ -12,10 +12,10 @@ resonance, where a tuned damper works best. Rows:
   instant: the coupling's algebraic loop);
 - ``linear``: the slosh FMU's modal liquid (fidelity linear); reference: the structure
   with the liquid's equivalent mechanical model (rigid mass m_0, modal masses m_n on
-  springs m_n omega_n^2, ``slosh_fmu.linear``), integrated by solve_ivp (rtol 1e-10);
+  springs m_n omega_n^2, ``slosh_fmu.theory.linear``), integrated by solve_ivp (rtol 1e-10);
 - ``sph``: the SPH liquid at coarse spacings; reference: the same linear model.
 
-Each is run under the project's fmpy masters (``slosh_fmu.coupling.Master``, with the
+Each is run under the project's fmpy masters (``slosh_fmu.cosim.masters.Master``, with the
 Structure FMU in the rigid-tank FMU's place) with H = 0.01 s. The table gives the peak
 |x| over the run and over its last quarter, and the largest difference from the row's
 reference as a fraction of the reference's peak, over the run and over its first 5 s (the
@@ -32,9 +32,7 @@ writes ``benchmarks/results/tld_smoke.md``, ``tld_smoke.csv`` (time series) and
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import math
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -45,8 +43,10 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from slosh_fmu.coupling import FMUComponent, Master  # noqa: E402
-from slosh_fmu.linear import modal_masses, natural_frequencies  # noqa: E402
+from slosh_fmu.cosim.fmpy_component import FMUComponent  # noqa: E402
+from slosh_fmu.cosim.masters import Master  # noqa: E402
+from slosh_fmu.fmi.build import build_fmu  # noqa: E402
+from slosh_fmu.theory.linear import modal_masses, natural_frequencies  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 TANK = dict(tank_length=0.96, tank_height=1.0, fill_depth=0.192, tank_width=1.0, cm_x=0.48,
@@ -59,15 +59,8 @@ CSV_EVERY = 5      # communication points per CSV row (0.05 s: 30 rows per perio
 
 
 def build(out: Path) -> tuple[Path, Path]:
-    """Structure.fmu (models/structure/build.py) and SloshTank.fmu (build_fmu.py) in out."""
-    spec = importlib.util.spec_from_file_location("structure_build",
-                                                  ROOT / "models" / "structure" / "build.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    structure = module.build_structure_fmu(out)
-    subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--out", str(out), "--only",
-                    "SloshTank", "--no-ssd"], check=True, capture_output=True)
-    return structure, out / "SloshTank.fmu"
+    """Structure.fmu and SloshTank.fmu in out (:func:`slosh_fmu.fmi.build.build_fmu`)."""
+    return build_fmu("Structure", out), build_fmu("SloshTank", out)
 
 
 def tank_modes():
