@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.integrate import dblquad, quad, solve_ivp
 
 from slosh_fmu.cosim import libcosim as lr
 from slosh_fmu.cosim.run import cosimulate_fmus, ensure_fmu, is_current
@@ -183,6 +183,20 @@ def test_den_hartog_optimum_gives_equal_peaks_for_a_point_absorber():
     lo, hi = tld.peaks(s, omega_range=(0.6 * omega_s, 1.4 * omega_s))
     assert lo.height == pytest.approx(hi.height, rel=0.01)
     assert lo.height == pytest.approx(math.sqrt(1 + 2 / mu), rel=0.01)
+
+
+def test_boundary_layer_damping_is_the_stokes_dissipation_of_the_mode():
+    # (T7) against the dissipation and energy integrals of the mode's potential flow
+    # phi = cos(k x) cosh(k (y + d)) done by quadrature: the same physics, the algebra
+    # checked (quadrature to 1e-10)
+    L, d, nu = 0.96, 0.192, 1.0e-6
+    k, w = math.pi / L, tld.first_mode_omega(L, d)
+    u = lambda x, y: -k * math.sin(k * x) * math.cosh(k * (y + d))   # noqa: E731
+    v = lambda x, y: k * math.cos(k * x) * math.sinh(k * (y + d))    # noqa: E731
+    slip = quad(lambda x: u(x, -d) ** 2, 0, L)[0] + 2 * quad(lambda y: v(0.0, y) ** 2, -d, 0)[0]
+    energy = 0.5 * dblquad(lambda y, x: u(x, y) ** 2 + v(x, y) ** 2, 0, L, -d, 0)[0]
+    zeta = 0.5 * math.sqrt(nu * w / 2) * slip / (2 * w * energy)
+    assert tld.boundary_layer_damping(L, d, nu) == pytest.approx(zeta, rel=1e-9)
 
 
 def test_steady_amplitude_is_exact_for_a_sinusoid_and_refuses_short_signals():

@@ -20,6 +20,9 @@ relative to the tank, cited as (T1)..(T6) in docs/tld.md:
     (T5) omega_1 = sqrt(g k_1 tanh(k_1 d)),  k_1 = pi / L       (linear.py L2)
     (T6) Den Hartog's optimum of a damped absorber of mass ratio mu:
          omega_d / omega_s = 1 / (1 + mu),  zeta_d = sqrt(3 mu / (8 (1 + mu)^3))
+    (T7) laminar boundary-layer damping of the first mode of a 2D tank (floor and end walls):
+         zeta_bl = (1/2) sqrt(nu / (2 omega_1)) (L/2 + sinh(2 k d) / (2 k) - d)
+                   / ((L/2) sinh(2 k d) / (2 k))
 
 (T1) is Lagrange's equation of the kinetic energy m x'^2/2 + m0 x'^2/2 + sum m_n (x' + xi_n')^2/2;
 the slosh force on the floor is -(m0 x'' + sum m_n (x'' + xi_n'')), linear.py (L7)-(L8).
@@ -355,6 +358,20 @@ def length_for_omega(depth_ratio, omega, gravity=9.81) -> float:
     w = _positive("omega", omega)
     # omega^2 = g (pi / L) tanh(pi r): L = g pi tanh(pi r) / omega^2
     return _positive("gravity", gravity) * math.pi * math.tanh(math.pi * r) / w**2
+
+
+def boundary_layer_damping(length, depth, kinematic_viscosity=1.0e-6, gravity=9.81) -> float:
+    """Damping ratio of a real liquid's first sloshing mode from its Stokes boundary layers
+    on the floor and the two end walls of a 2D tank (T7): the mean dissipation
+    (rho / 2) sqrt(nu omega / 2) U^2 per unit wall area, U the potential flow's slip
+    velocity there, over 2 omega times the mode's energy (Keulegan 1959's method, without
+    side walls). Tank B in water (nu = 1e-6 m^2/s): 7.8e-4."""
+    L, d = _positive("length", length), _positive("depth", depth)
+    nu = _positive("kinematic_viscosity", kinematic_viscosity)
+    k = math.pi / L
+    omega = first_mode_omega(L, d, gravity)
+    moment = math.sinh(2 * k * d) / (2 * k)       # int_0^d cosh^2 + sinh^2 dz
+    return 0.5 * math.sqrt(nu / (2 * omega)) * (0.5 * L + moment - d) / (0.5 * L * moment)
 
 
 def den_hartog(mass_ratio) -> tuple[float, float]:
