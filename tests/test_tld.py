@@ -191,8 +191,8 @@ def test_boundary_layer_damping_is_the_stokes_dissipation_of_the_mode():
     # checked (quadrature to 1e-10)
     L, d, nu = 0.96, 0.192, 1.0e-6
     k, w = math.pi / L, tld.first_mode_omega(L, d)
-    u = lambda x, y: -k * math.sin(k * x) * math.cosh(k * (y + d))   # noqa: E731
-    v = lambda x, y: k * math.cos(k * x) * math.sinh(k * (y + d))    # noqa: E731
+    u = lambda x, y: -k * math.sin(k * x) * math.cosh(k * (y + d))
+    v = lambda x, y: k * math.cos(k * x) * math.sinh(k * (y + d)) 
     slip = quad(lambda x: u(x, -d) ** 2, 0, L)[0] + 2 * quad(lambda y: v(0.0, y) ** 2, -d, 0)[0]
     energy = 0.5 * dblquad(lambda y, x: u(x, y) ** 2 + v(x, y) ** 2, 0, L, -d, 0)[0]
     zeta = 0.5 * math.sqrt(nu * w / 2) * slip / (2 * w * energy)
