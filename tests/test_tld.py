@@ -239,6 +239,15 @@ def test_fmus_are_built_and_current(fmu_dir):
     assert (fmu_dir / "tld.ssd").is_file()
 
 
+def test_build_fmu_builds_the_structure_alone(tmp_path):
+    # `--only Structure` compiles the C FMU only; no .ssd, whose other FMU is missing
+    done = subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--out", str(tmp_path),
+                           "--only", "Structure"], capture_output=True, text=True, check=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["Structure.fmu"]
+    assert done.stdout.strip() == str(tmp_path / "Structure.fmu")
+    assert is_current("Structure", tmp_path / "Structure.fmu")
+
+
 @pytest.mark.parametrize("liquid, step, tol", [("none", 0.02, 1e-12), ("frozen", 0.02, 1e-3),
                                                  ("linear", 0.02, 5e-3), ("linear", 0.01, 1.5e-3)])
 def test_fmpy_master_gives_the_closed_form(fmu_dir, liquid, step, tol):
