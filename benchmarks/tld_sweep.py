@@ -46,6 +46,7 @@ from slosh_fmu.fmi.tld import SLOSH_PARAMETERS  # noqa: E402
 from slosh_fmu.studies import tld as study  # noqa: E402
 from slosh_fmu.studies.sweep import read_rows, run_sweep  # noqa: E402
 from slosh_fmu.theory import tld  # noqa: E402
+from slosh_fmu.timeseries import read_csv  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 SERIES = ROOT / "out" / "tld_sweep_series"
@@ -60,6 +61,9 @@ OMEGAS = (3.50, 3.70, 3.80, 3.85, 3.88, 3.91, 3.95, 4.05, 4.15, 4.228, 4.35, 4.4
 DURATIONS = {("sph", False): 120.0, ("sph", True): 80.0, ("linear", False): 300.0,
              ("linear", True): 300.0, ("frozen", False): 150.0, ("frozen", True): 150.0,
              ("none", False): 400.0, ("none", True): 400.0}
+#: More forcing frequencies for the SPH liquid at the large amplitude, where its lower peak
+#: bends towards higher frequencies (a hardening liquid) and drops steeply past its top.
+OMEGAS_LARGE_SPH = (3.98, 4.00, 4.02)
 CYCLES = 5
 #: The SPH settings the report lists (the slosh FMU's parameters that are not geometry).
 GEOMETRY = {"tank_length", "tank_height", "fill_depth", "tank_width", "cm_x", "cm_y",
@@ -86,8 +90,9 @@ def make_points(args, sph: dict) -> list[dict]:
     points = []
     for liquid in args.liquids.split(","):
         for force in forces:
-            for omega in args.omegas:
-                big = force == large and len(forces) > 1
+            big = force == large and len(forces) > 1
+            extra = OMEGAS_LARGE_SPH if big and liquid == "sph" and args.extra else ()
+            for omega in sorted(set(args.omegas) | set(extra)):
                 points.append(dict(study.system_point(SYSTEM), liquid=liquid, force=force,
                                    omega=omega, duration=DURATIONS[liquid, big] * args.duration_scale,
                                    cycles=CYCLES, dx=args.dx if liquid == "sph" else "",
@@ -100,6 +105,24 @@ def make_points(args, sph: dict) -> list[dict]:
     for i, p in enumerate(points):
         p["point_id"] = i
     return points
+
+
+def key(p) -> tuple:
+    return (p["liquid"], float(p["force"]), round(float(p["omega"]), 6))
+
+
+def drop_done(points, csv: Path) -> list[dict]:
+    """The points whose (liquid, F0, W) the CSV has no successful row for, numbered on
+    from its largest point_id (so that a resumed sweep may add frequencies)."""
+    if not csv.is_file():
+        return points
+    rows = read_rows(csv)
+    done = {key(r) for r in rows if r.get("status") == "ok"}
+    first = 1 + max((int(r["point_id"]) for r in rows), default=-1)
+    todo = [p for p in points if key(p) not in done]
+    for i, p in enumerate(todo):
+        p["point_id"] = first + i
+    return todo
 
 
 # --------------------------------------------------------------------------------------
@@ -150,7 +173,26 @@ def theory_as_measured(point):
     return SYSTEM.stiffness * amp / float(point["force"])
 
 
+def add_force_coefficients(rows) -> None:
+    """The liquid's force on the floor per point, from the run's time series (if kept):
+    zeta_e = C_e / (2 sqrt(k m)), the damping ratio the liquid adds to the structure, and
+    the added mass m_e = -K_e / W^2 (:func:`slosh_fmu.theory.tld.force_coefficients`)."""
+    for r in rows:
+        r["zeta_e"] = r["added_mass"] = math.nan
+        path = Path(str(r.get("series_dir") or ""), f"point_{int(r['point_id']):03d}.csv")
+        if r["liquid"] == "none" or r.get("status") != "ok" or not path.is_file():
+            continue
+        table = read_csv(path)
+        omega = float(r["omega"])
+        if table["time"][-1] < 2 * CYCLES * 2 * math.pi / omega:
+            continue
+        k_e, c_e = tld.force_coefficients(table["time"], table["x"], table["slosh_Fx"], omega, CYCLES)
+        r["zeta_e"] = c_e / (2.0 * math.sqrt(SYSTEM.stiffness * SYSTEM.mass))
+        r["added_mass"] = -k_e / omega**2
+
+
 def write_report(rows, args, sph: dict) -> None:
+    add_force_coefficients(rows)
     forces = sorted({float(r["force"]) for r in rows})
     w1 = float(SYSTEM.tank.omega[0])
     theory = {"linear": two_peaks(SYSTEM), "frozen": tld.peaks(SYSTEM, "frozen"),
@@ -174,12 +216,16 @@ def write_report(rows, args, sph: dict) -> None:
             raw = raw_peaks(om, amp, w1) if liquid in ("linear", "sph") else [
                 tld.Peak(float(om[np.argmax(amp)]), float(np.max(amp)))]
             peak_max = max(p.height for p in (pk or raw))
-            trans = max(abs(float(r["x_amp"]) / float(r["x_amp_before"]) - 1.0) for r in sel)
+            high = [r for r in sel if float(r["amplification"]) >= 0.5 * float(np.max(amp))]
+            trans = max(abs(float(r["x_amp"]) / float(r["x_amp_before"]) - 1.0) for r in high)
+            at_peaks = {round(float(r["omega"]), 6): r["zeta_e"] for r in sel}
+            band = [at_peaks[round(p.omega, 6)] for p in sorted(raw, key=lambda p: p.omega)]
+            band = band if all(math.isfinite(z) for z in band) else None
             table1.append(dict(liquid=liquid, force=force, n=f"{len(sel)}/{len(all_rows)}",
                                raw=raw, fit=fit, fit_peaks=pk, ref=ref, peak=peak_max,
                                reduction=none_peak / peak_max, zeta_eq=1.0 / (2.0 * peak_max),
                                cpu=statistics.median(cpu), cpu_rate=sum(cpu) / sum(sim),
-                               transient=trans,
+                               transient=trans, zeta_e=band,
                                eta=max(float(r["eta_max"]) for r in sel)))
             if liquid in ("none", "frozen", "linear"):
                 for r in sel:
@@ -221,13 +267,16 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
              "the measured points, least squares on log A). Reduction: the structure alone's "
              f"peak ({none_peak:.1f}) over the system's highest (fitted where there is a fit). "
              "zeta_eq = 1 / (2 A_max): the damping ratio a bare structure would need for the "
-             "same peak. Transient: the largest change of the amplitude between the last "
+             "same peak. zeta_e: the damping ratio the liquid adds to the structure, from the "
+             "part of its force on the floor in phase with the floor's velocity, at the "
+             "measured peaks (0 for an inviscid liquid). Transient (over the points with A at "
+             "least half the largest): the largest change of the amplitude between the last "
              f"{CYCLES} periods and the {CYCLES} before (what is left of the start). CPU: "
              "median per point, and per simulated second.", "",
              "| liquid | F0 (N) | points | measured peaks (W: A) | fitted peaks (W: A) | "
-             "omega_d (rad/s) | detuning | zeta_d | fit misfit | reduction | zeta_eq | "
+             "omega_d (rad/s) | detuning | zeta_d | fit misfit | reduction | zeta_eq | zeta_e | "
              "max abs(eta_left) (mm) | transient | CPU per point (s) | CPU per simulated s |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table1:
         fit = r["fit"]
         lines.append(f"| {r['liquid']} | {r['force']:g} | {r['n']} | {_fmt_peaks(r['raw'])} | "
@@ -235,7 +284,8 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
                      f"{fit.omega:.4f} | {100 * fit.detuning:+.2f} % | {fit.zeta:.4f} | "
                      f"{100 * fit.misfit:.1f} % | " if fit else
                      f"| {r['liquid']} | {r['force']:g} | {r['n']} | {_fmt_peaks(r['raw'])} | — | — | — | — | — | ")
-        lines[-1] += (f"{r['reduction']:.2f} | {r['zeta_eq']:.4f} | {1e3 * r['eta']:.1f} | "
+        ze = "—" if r["zeta_e"] is None else " / ".join(f"{z:.4f}" for z in r["zeta_e"])
+        lines[-1] += (f"{r['reduction']:.2f} | {r['zeta_eq']:.4f} | {ze} | {1e3 * r['eta']:.1f} | "
                       f"{100 * r['transient']:.2f} % | {r['cpu']:.1f} | {r['cpu_rate']:.3f} |")
     lines += ["", "## SPH against linear theory", "",
               "Peak frequencies and heights of the SPH damper (fitted curve) against linear "
@@ -280,7 +330,7 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
                  + " | sph eta (mm) " * any(l == "sph" for l, _ in cols) * 1 + "|")
     lines.append("|---|" + "---|" * (len(cols) + any(l == "sph" for l, _ in cols)))
     by = {(r["liquid"], float(r["force"]), round(float(r["omega"]), 6)): r for r in rows}
-    for w in args.omegas:
+    for w in sorted({round(float(r["omega"]), 6) for r in rows}):
         cells = []
         for l, f in cols:
             r = by.get((l, f, round(w, 6)))
@@ -308,11 +358,32 @@ def _plot(rows, forces, fits) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     W = np.linspace(3.3, 5.2, 2000)
-    fig, axes = plt.subplots(2, len(forces), figsize=(6.5 * len(forces), 8), sharex=True,
+    fig, axes = plt.subplots(3, len(forces), figsize=(6.5 * len(forces), 11), sharex=True,
                              squeeze=False)
     d = SYSTEM.fill_depth
     for j, force in enumerate(forces):
-        ax, bx = axes[0, j], axes[1, j]
+        ax, bx, cx = axes[0, j], axes[1, j], axes[2, j]
+        norm = 2.0 * math.sqrt(SYSTEM.stiffness * SYSTEM.mass)
+        cx.axhline(0.0, color="tab:blue", lw=1, label="linear theory, undamped (0)")
+        for liquid, marker, color in (("linear", "o", "tab:blue"), ("frozen", "s", "tab:green"),
+                                      ("sph", "^", "tab:red")):
+            _, _, sel = series(rows, liquid, force)
+            top = max((float(r["amplification"]) for r in sel), default=0.0)
+            pts = [(float(r["omega"]), r["zeta_e"]) for r in sel if math.isfinite(r["zeta_e"])
+                   and float(r["amplification"]) >= 0.2 * top]
+            if pts:
+                cx.plot(*zip(*pts), marker, color=color, ms=5,
+                        mfc="none" if liquid != "sph" else color, label=f"{liquid} (FMUs)")
+        if ("sph", force) in fits:
+            f = fits["sph", force]
+            g = tld.damper_impedance(SYSTEM.with_damper(f.omega, f.zeta), W)
+            cx.plot(W, g.imag / W / norm, color="tab:red", ls="--", lw=1,
+                    label="equivalent damper (fitted)")
+        cx.set_ylim(-0.005, 0.1)
+        cx.set_xlabel("forcing frequency W (rad/s)")
+        cx.set_ylabel("damping ratio added by the liquid (-)\n(points with A >= 1/5 of the largest)")
+        cx.grid(alpha=0.3)
+        cx.legend(fontsize=7)
         ax.plot(W, tld.amplification(SYSTEM, W, "none"), color="0.5", ls="--", lw=1,
                 label="structure alone (theory)")
         ax.plot(W, tld.amplification(SYSTEM, W, "frozen"), color="tab:green", ls=":", lw=1.2,
@@ -347,7 +418,6 @@ def _plot(rows, forces, fits) -> None:
         bx.axhline(1e3 * d, color="0.5", lw=0.8, ls=":")
         bx.text(W[0], 1e3 * d, " still depth d", fontsize=7, va="bottom")
         bx.set_ylim(0, max(2.0 * 1e3 * d, 1.0) if force > 10 else None)
-        bx.set_xlabel("forcing frequency W (rad/s)")
         bx.set_ylabel("surface elevation at the left wall (mm)")
         bx.grid(alpha=0.3)
         bx.legend(fontsize=7)
@@ -371,7 +441,10 @@ def main(argv=None) -> int:
     ap.add_argument("--omegas", default=",".join(f"{w:g}" for w in OMEGAS),
                     help="rad/s, the forcing frequencies (comma-separated)")
     ap.add_argument("--results", default=str(RESULTS), help="folder of the csv, md and png")
-    ap.add_argument("--resume", action="store_true", help="keep the points already in the CSV")
+    ap.add_argument("--no-extra", dest="extra", action="store_false",
+                    help="no extra frequencies near the SPH's large-amplitude peak")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the CSV's points and run only those it lacks")
     ap.add_argument("--report-only", action="store_true", help="rewrite .md and .png from the CSV")
     args = ap.parse_args(argv)
     args.argv = list(argv if argv is not None else sys.argv[1:])
@@ -383,6 +456,8 @@ def main(argv=None) -> int:
         ensure_fmu(name, args.out)
     if not args.report_only:
         points = make_points(args, sph)
+        if args.resume:
+            points = drop_done(points, csv)
         run_sweep(study.sweep_point, points, csv, n_workers=args.workers,
                   scheduler="sync" if args.workers == 0 else None, resume=args.resume,
                   columns=("point_id", "liquid", "force", "omega", "amplification", "x_amp",

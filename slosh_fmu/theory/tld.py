@@ -235,6 +235,19 @@ def amplification(system: TLDSystem, omega, liquid: str = "linear") -> np.ndarra
     return system.stiffness * np.abs(receptance(system, omega, liquid))
 
 
+def damper_impedance(system: TLDSystem, omega) -> np.ndarray:
+    """G = -F_s / X (N/m, complex) of the steady state (T2): the liquid's force on the floor
+    F_s = -(K_e x + C_e x') with K_e = Re G (a negative stiffness: the added mass
+    -K_e / W^2) and C_e = Im G / W (the damping it adds, N s/m; 0 for an inviscid liquid)."""
+    W = np.asarray(omega, dtype=float)
+    s = 1j * W[..., None]
+    mn, wn, zn = system.modal_masses, system.slosh_omega, system.slosh_zeta
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inertia = system.rigid_mass + np.sum(mn * (wn**2 + 2 * zn * wn * s)
+                                             / (s**2 + 2 * zn * wn * s + wn**2), axis=-1)
+    return (s[..., 0] ** 2) * inertia
+
+
 def slosh_amplitude(system: TLDSystem, omega) -> np.ndarray:
     """|eta| / (F0 / k) at the tank's walls in the steady state of (T2): the surface's
     amplitude a_1 + a_2 + ... (linear.py L9) over the structure's static deflection."""
@@ -328,6 +341,18 @@ def steady_amplitude(t, x, omega, cycles: int = 5) -> tuple[float, float]:
     basis = np.column_stack([np.cos(omega * ts), np.sin(omega * ts), np.ones_like(ts)])
     (a, b, _), *_ = np.linalg.lstsq(basis, x[sel], rcond=None)
     return float(math.hypot(a, b)), float(math.atan2(a, b))
+
+
+def force_coefficients(t, x, force, omega, cycles: int = 5) -> tuple[float, float]:
+    """(K_e, C_e) of a measured floor motion x(t) and the liquid's force on it force(t)
+    over their last ``cycles`` periods of W = ``omega``: the components at W
+    (:func:`steady_amplitude`) give G = -F / X, K_e = Re G (N/m), C_e = Im G / W (N s/m),
+    as :func:`damper_impedance`. C_e is the damping the liquid adds: it takes
+    pi W C_e |X|^2 of energy from the structure per cycle."""
+    ax, px = steady_amplitude(t, x, omega, cycles)
+    af, pf = steady_amplitude(t, force, omega, cycles)
+    g = -(af * np.exp(1j * pf)) / (ax * np.exp(1j * px))
+    return float(g.real), float(g.imag / float(omega))
 
 
 # --------------------------------------------------------------------- sizing a damper
