@@ -46,7 +46,6 @@ from slosh_fmu.fmi.tld import SLOSH_PARAMETERS  # noqa: E402
 from slosh_fmu.studies import tld as study  # noqa: E402
 from slosh_fmu.studies.sweep import read_rows, run_sweep  # noqa: E402
 from slosh_fmu.theory import tld  # noqa: E402
-from slosh_fmu.timeseries import read_csv  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 SERIES = ROOT / "out" / "tld_sweep_series"
@@ -61,9 +60,9 @@ OMEGAS = (3.50, 3.70, 3.80, 3.85, 3.88, 3.91, 3.95, 4.05, 4.15, 4.228, 4.35, 4.4
 DURATIONS = {("sph", False): 120.0, ("sph", True): 80.0, ("linear", False): 300.0,
              ("linear", True): 300.0, ("frozen", False): 150.0, ("frozen", True): 150.0,
              ("none", False): 400.0, ("none", True): 400.0}
-#: More forcing frequencies for the SPH liquid at the large amplitude, where its lower peak
-#: bends towards higher frequencies (a hardening liquid) and drops steeply past its top.
-OMEGAS_LARGE_SPH = (3.98, 4.00, 4.02)
+#: More forcing frequencies for the SPH liquid at the large amplitude, where its peaks bend
+#: towards higher frequencies (a hardening liquid) and drop steeply past their tops.
+OMEGAS_LARGE_SPH = (3.98, 4.00, 4.02, 4.67, 4.70)
 CYCLES = 5
 #: The SPH settings the report lists (the slosh FMU's parameters that are not geometry).
 GEOMETRY = {"tank_length", "tank_height", "fill_depth", "tank_width", "cm_x", "cm_y",
@@ -173,26 +172,25 @@ def theory_as_measured(point):
     return SYSTEM.stiffness * amp / float(point["force"])
 
 
-def add_force_coefficients(rows) -> None:
-    """The liquid's force on the floor per point, from the run's time series (if kept):
-    zeta_e = C_e / (2 sqrt(k m)), the damping ratio the liquid adds to the structure, and
-    the added mass m_e = -K_e / W^2 (:func:`slosh_fmu.theory.tld.force_coefficients`)."""
+def add_impedance(rows) -> None:
+    """The liquid's action on the floor per point, from the floor's steady motion alone
+    (:func:`slosh_fmu.theory.tld.motion_impedance`): zeta_e = C_e / (2 sqrt(k m)), the
+    damping ratio the liquid adds to the structure, and the added mass m_e = -K_e / W^2."""
     for r in rows:
         r["zeta_e"] = r["added_mass"] = math.nan
-        path = Path(str(r.get("series_dir") or ""), f"point_{int(r['point_id']):03d}.csv")
-        if r["liquid"] == "none" or r.get("status") != "ok" or not path.is_file():
+        if r["liquid"] == "none" or r.get("status") != "ok" or r.get("phase") is None:
             continue
-        table = read_csv(path)
+        if not (math.isfinite(float(r["x_amp"])) and float(r["x_amp"]) > 0):
+            continue
         omega = float(r["omega"])
-        if table["time"][-1] < 2 * CYCLES * 2 * math.pi / omega:
-            continue
-        k_e, c_e = tld.force_coefficients(table["time"], table["x"], table["slosh_Fx"], omega, CYCLES)
-        r["zeta_e"] = c_e / (2.0 * math.sqrt(SYSTEM.stiffness * SYSTEM.mass))
-        r["added_mass"] = -k_e / omega**2
+        g = tld.motion_impedance(SYSTEM, omega, float(r["force"]), float(r["x_amp"]),
+                                 float(r["phase"]))
+        r["zeta_e"] = g.imag / omega / (2.0 * math.sqrt(SYSTEM.stiffness * SYSTEM.mass))
+        r["added_mass"] = -g.real / omega**2
 
 
 def write_report(rows, args, sph: dict) -> None:
-    add_force_coefficients(rows)
+    add_impedance(rows)
     forces = sorted({float(r["force"]) for r in rows})
     w1 = float(SYSTEM.tank.omega[0])
     theory = {"linear": two_peaks(SYSTEM), "frozen": tld.peaks(SYSTEM, "frozen"),
@@ -267,9 +265,10 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
              "the measured points, least squares on log A). Reduction: the structure alone's "
              f"peak ({none_peak:.1f}) over the system's highest (fitted where there is a fit). "
              "zeta_eq = 1 / (2 A_max): the damping ratio a bare structure would need for the "
-             "same peak. zeta_e: the damping ratio the liquid adds to the structure, from the "
-             "part of its force on the floor in phase with the floor's velocity, at the "
-             "measured peaks (0 for an inviscid liquid). Transient (over the points with A at "
+             "same peak. zeta_e: the damping ratio the liquid adds to the structure (the "
+             "forcing's work per cycle minus the structure's own damping's, from the floor's "
+             "measured amplitude and phase), at the measured peaks (0 for an inviscid "
+             "liquid). Transient (over the points with A at "
              "least half the largest): the largest change of the amplitude between the last "
              f"{CYCLES} periods and the {CYCLES} before (what is left of the start). CPU: "
              "median per point, and per simulated second.", "",
@@ -432,7 +431,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="dist", help="folder for the FMUs (default dist)")
     ap.add_argument("--workers", type=int, default=2, help="Dask workers (0: in-process)")
     ap.add_argument("--dx", type=float, default=0.032, help="m, SPH particle spacing")
-    ap.add_argument("--forces", default="2,100", help="N, the small and large amplitude F0")
+    ap.add_argument("--forces", default="2,10,100",
+                    help="N, the amplitudes F0 (the largest runs with the large-amplitude durations)")
     ap.add_argument("--liquids", default="sph,linear,frozen,none")
     ap.add_argument("--sph", action="append", metavar="KEY=VALUE",
                     help="a slosh FMU setting for the SPH runs (repeatable)")

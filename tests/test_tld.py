@@ -208,31 +208,22 @@ def test_steady_amplitude_is_exact_for_a_sinusoid_and_refuses_short_signals():
         tld.steady_amplitude(t[:50], x[:50], 3.1, cycles=3)
 
 
-def test_damper_impedance_is_the_slosh_force_of_the_steady_state():
-    # frozen liquid (no modes): G = -m_liq W^2, C_e = 0; inviscid: C_e = 0 exactly;
-    # damped: the force on the floor from (T1)'s steady state, measured by
-    # force_coefficients on the closed-form time response (transient gone: 5 % damping,
-    # one mode, 150 s), equals G (1e-9)
+def test_damper_impedance_from_the_motion_alone():
+    # frozen liquid (no modes): G = -m_liq W^2; inviscid: Im G = 0 exactly; damped: the
+    # impedance recovered from the floor's steady motion in the closed-form time response
+    # (transient gone: 5 % damping, one mode, 150 s) equals (T2)'s, 1e-9
     s = SYSTEM
     frozen = tld.TLDSystem(s.mass, s.stiffness, s.zeta, 0.96, 0.192, n_modes=1)
-    locked = frozen.with_damper(zeta=1e12)
-    assert tld.damper_impedance(locked, 3.0) == pytest.approx(-frozen.liquid_mass * 9.0, rel=1e-9)
+    assert tld.damper_impedance(frozen.with_damper(zeta=1e12), 3.0) == pytest.approx(
+        -frozen.liquid_mass * 9.0, rel=1e-9)
     assert np.all(tld.damper_impedance(s, np.linspace(3, 5, 7)).imag == 0.0)
     damped = tld.TLDSystem(s.mass, s.stiffness, 0.05, 0.96, 0.192, n_modes=1, damper_zeta=0.05)
-    t, omega = np.arange(0.0, 150.0, 0.01), 4.0
-    A, b = damped.state_matrices()
-    x = tld.forced_response(damped, t, 10.0, omega)
-    # the slosh force -(m0 x'' + m1 (x'' + xi'')) = -(m_liq x'' + m1 xi''), from the states
-    m1 = float(damped.modal_masses[0])
-    n = 2
-    Y = np.linalg.solve(1j * omega * np.eye(2 * n) - A, b * 10.0)   # steady state only
-    ys = np.imag(np.outer(np.exp(1j * omega * t), Y))
-    acc = ys @ A.T + np.outer(10.0 * np.sin(omega * t), b)
-    force = -(damped.liquid_mass * acc[:, n] + m1 * acc[:, n + 1])
-    k_e, c_e = tld.force_coefficients(t, x, force, omega, cycles=4)
-    g = complex(tld.damper_impedance(damped, omega))
-    assert (k_e, c_e) == (pytest.approx(g.real, rel=1e-9), pytest.approx(g.imag / omega, rel=1e-9))
-    assert c_e > 0
+    t = np.arange(0.0, 150.0, 0.01)
+    for omega in (3.8, 4.2, 4.6):
+        amp, phase = tld.steady_amplitude(t, tld.forced_response(damped, t, 10.0, omega), omega, 4)
+        g = tld.motion_impedance(damped, omega, 10.0, amp, phase)
+        assert g == pytest.approx(complex(tld.damper_impedance(damped, omega)), rel=1e-9)
+        assert g.imag > 0
 
 
 def test_equivalent_damper_fits_recover_their_parameters():

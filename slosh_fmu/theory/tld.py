@@ -343,16 +343,18 @@ def steady_amplitude(t, x, omega, cycles: int = 5) -> tuple[float, float]:
     return float(math.hypot(a, b)), float(math.atan2(a, b))
 
 
-def force_coefficients(t, x, force, omega, cycles: int = 5) -> tuple[float, float]:
-    """(K_e, C_e) of a measured floor motion x(t) and the liquid's force on it force(t)
-    over their last ``cycles`` periods of W = ``omega``: the components at W
-    (:func:`steady_amplitude`) give G = -F / X, K_e = Re G (N/m), C_e = Im G / W (N s/m),
-    as :func:`damper_impedance`. C_e is the damping the liquid adds: it takes
-    pi W C_e |X|^2 of energy from the structure per cycle."""
-    ax, px = steady_amplitude(t, x, omega, cycles)
-    af, pf = steady_amplitude(t, force, omega, cycles)
-    g = -(af * np.exp(1j * pf)) / (ax * np.exp(1j * px))
-    return float(g.real), float(g.imag / float(omega))
+def motion_impedance(system: TLDSystem, omega, force_amplitude, amplitude, phase) -> complex:
+    """G = -F_s / X (N/m, complex) of the liquid on the floor, from the floor's measured
+    steady motion x = amplitude sin(W t + phase) under F0 sin(W t) (W = ``omega``) and the
+    structure's own m, c, k: G = F0 e^{-i phase} / amplitude - (k - m W^2 + i c W), the part
+    of the forcing that the structure does not take itself (as :func:`damper_impedance`).
+    Im G / W is the damping the liquid adds (its dissipation pi W C_e |X|^2 per cycle is the
+    forcing's work minus the structure's own damping's); it needs only the motion, not the
+    liquid's force, and holds for a nonlinear liquid too, G then describing the part of its
+    force at W."""
+    W = float(omega)
+    g = float(force_amplitude) * np.exp(-1j * float(phase)) / float(amplitude)
+    return complex(g - (system.stiffness - system.mass * W**2 + 1j * system.damping * W))
 
 
 # --------------------------------------------------------------------- sizing a damper
@@ -453,29 +455,31 @@ class DamperFit:
 def fit_damper(system: TLDSystem, omegas, amplifications, zeta0: float = 0.01) -> DamperFit:
     """Fit the first mode's frequency and damping ratio of the equivalent damper so that
     :func:`amplification` matches measured ``amplifications`` (k |X| / F0) at the forcing
-    frequencies ``omegas`` (rad/s), least squares on the logarithms (every point weighs the
-    same relatively); zeta >= 0, omega within +-30 % of linear theory's."""
+    frequencies ``omegas`` (rad/s): least squares on A / max(A), so that the peaks weigh
+    most and a point near an antiresonance (where an inviscid model's A vanishes and a
+    measurement's does not quite) does not dominate; zeta >= 0, omega within +-30 % of
+    linear theory's. misfit: rms of (model - A) / max(A)."""
     W = np.asarray(omegas, dtype=float)
     a = np.asarray(amplifications, dtype=float)
-    ok = np.isfinite(a) & (a > 0)
+    ok = np.isfinite(a) & (a >= 0)
     if ok.sum() < 3:
-        raise ParameterError(f"fit_damper needs >= 3 finite amplifications > 0, got {int(ok.sum())}")
+        raise ParameterError(f"fit_damper needs >= 3 finite amplifications >= 0, got {int(ok.sum())}")
     W, a = W[ok], a[ok]
     w1 = float(system.tank.omega[0])
+    scale = float(np.max(a))
 
     def resid(p):
-        model = amplification(system.with_damper(p[0] * w1, p[1]), W)
-        return np.log(model) - np.log(a)
+        return (amplification(system.with_damper(p[0] * w1, p[1]), W) - a) / scale
 
     best = None
     for z in (zeta0, 0.002, 0.05, 0.2):
-        r = least_squares(resid, [1.0, z], bounds=([0.7, 0.0], [1.3, 2.0]), x_scale=[0.01, 0.01])
-        if best is None or r.cost < best.cost:
-            best = r
-    scale, zeta = best.x
-    return DamperFit(float(scale * w1), float(zeta), float(scale - 1.0),
-                     float(np.sqrt(np.mean(np.expm1(best.fun) ** 2))))
-
+        for f in (1.0, 0.99, 1.01):
+            r = least_squares(resid, [f, z], bounds=([0.7, 0.0], [1.3, 2.0]), x_scale=[0.01, 0.01])
+            if best is None or r.cost < best.cost:
+                best = r
+    ratio, zeta = best.x
+    return DamperFit(float(ratio * w1), float(zeta), float(ratio - 1.0),
+                     float(np.sqrt(np.mean(best.fun**2))))
 
 
 def fit_decay(system: TLDSystem, t, x, x0: float, zeta0: float = 0.01) -> DamperFit:
