@@ -18,8 +18,9 @@ equivalent damper fitted to each SPH curve (its first mode's frequency and dampi
     python benchmarks/tld_sweep.py [--workers 2] [--dx 0.032] [--forces 2,100]
         [--liquids sph,linear,frozen,none] [--sph KEY=VALUE ...] [--resume] [--report-only]
 
-writes ``benchmarks/results/tld_sweep.csv`` (one row per point), ``tld_sweep.md`` and
-``tld_sweep.png``; the runs' time series go to ``out/tld_sweep_series/`` (CSV).
+writes ``benchmarks/results/tld_sweep.csv`` (one row per point), ``tld_sweep.md``,
+``tld_sweep.png`` and ``tld_sweep_series.png`` (the SPH runs' highest responses over time);
+the runs' time series go to ``out/tld_sweep_series/`` (CSV).
 ``--sph`` passes slosh FMU settings to the SPH runs (``--sph artificial_viscosity=0.02``);
 the report lists the SPH settings the figures used.
 """
@@ -172,6 +173,22 @@ def theory_as_measured(point):
     return SYSTEM.stiffness * amp / float(point["force"])
 
 
+def add_crests(rows) -> None:
+    """eta_crest and eta_trough of the points run before the sweep recorded them, from
+    their time series (the last CYCLES periods), where kept."""
+    for r in rows:
+        if r.get("eta_crest") not in (None, "") or r["liquid"] in ("none",):
+            continue
+        r["eta_crest"] = r["eta_trough"] = math.nan
+        path = Path(str(r.get("series_dir") or ""), f"point_{int(r['point_id']):03d}.csv")
+        if r.get("status") == "ok" and path.is_file():
+            data = np.genfromtxt(path, delimiter=",", names=True)
+            t = data["time"]
+            last = t >= t[-1] - CYCLES * 2 * math.pi / float(r["omega"]) - 1e-9
+            r["eta_crest"] = float(np.max(data["eta_left"][last]))
+            r["eta_trough"] = float(np.min(data["eta_left"][last]))
+
+
 def add_impedance(rows) -> None:
     """The liquid's action on the floor per point, from the floor's steady motion alone
     (:func:`slosh_fmu.theory.tld.motion_impedance`): zeta_e = C_e / (2 sqrt(k m)), the
@@ -191,6 +208,7 @@ def add_impedance(rows) -> None:
 
 def write_report(rows, args, sph: dict) -> None:
     add_impedance(rows)
+    add_crests(rows)
     forces = sorted({float(r["force"]) for r in rows})
     w1 = float(SYSTEM.tank.omega[0])
     theory = {"linear": two_peaks(SYSTEM), "frozen": tld.peaks(SYSTEM, "frozen"),
@@ -224,7 +242,8 @@ def write_report(rows, args, sph: dict) -> None:
                                reduction=none_peak / peak_max, zeta_eq=1.0 / (2.0 * peak_max),
                                cpu=statistics.median(cpu), cpu_rate=sum(cpu) / sum(sim),
                                transient=trans, zeta_e=band,
-                               eta=max(float(r["eta_max"]) for r in sel)))
+                               eta=max((float(r["eta_crest"]) for r in sel
+                                        if r.get("eta_crest") is not None), default=math.nan)))
             if liquid in ("none", "frozen", "linear"):
                 for r in sel:
                     closed = float(tld.amplification(SYSTEM, float(r["omega"]), liquid))
@@ -235,6 +254,7 @@ def write_report(rows, args, sph: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "tld_sweep.md").write_text(md)
     _plot(rows, forces, fits)
+    _plot_series(rows, forces)
 
 
 def _fmt_peaks(peaks):
@@ -274,7 +294,7 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
              "median per point, and per simulated second.", "",
              "| liquid | F0 (N) | points | measured peaks (W: A) | fitted peaks (W: A) | "
              "omega_d (rad/s) | detuning | zeta_d | fit misfit | reduction | zeta_eq | zeta_e | "
-             "max abs(eta_left) (mm) | transient | CPU per point (s) | CPU per simulated s |",
+             "highest crest at the wall (mm) | transient | CPU per point (s) | CPU per simulated s |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table1:
         fit = r["fit"]
@@ -321,12 +341,14 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
                   "|---|---|---|---|---|"]
         for (liquid, force), (e, b, f) in worst.items():
             lines.append(f"| {liquid} | {force:g} | {e:.2e} | {b:.2e} | {f:.2e} |")
-    lines += ["", "## Points", "", "A = k |x| / F0 at each forcing frequency; eta: the "
-              "surface's largest excursion at the left wall over the last periods (mm).", ""]
+    lines += ["", "## Points", "", "A = k |x| / F0 at each forcing frequency; sph crest / "
+              "trough: the surface's highest and lowest elevation at the left wall over the "
+              "last periods (mm from the still level; the probe reads about -dx/2 at rest), "
+              "by amplitude.", ""]
     cols = [(l, f) for l in ("none", "frozen", "linear", "sph") for f in forces
             if any(r["liquid"] == l and float(r["force"]) == f for r in rows)]
     lines.append("| W (rad/s) | " + " | ".join(f"{l} {f:g} N" for l, f in cols)
-                 + " | sph eta (mm) " * any(l == "sph" for l, _ in cols) * 1 + "|")
+                 + " | sph crest / trough (mm) " * any(l == "sph" for l, _ in cols) + "|")
     lines.append("|---|" + "---|" * (len(cols) + any(l == "sph" for l, _ in cols)))
     by = {(r["liquid"], float(r["force"]), round(float(r["omega"]), 6)): r for r in rows}
     for w in sorted({round(float(r["omega"]), 6) for r in rows}):
@@ -340,9 +362,9 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
             etas = []
             for f in forces:
                 r = by.get(("sph", f, round(w, 6)))
-                if r is not None and r.get("eta_max") not in (None, "") and math.isfinite(float(r["eta_max"])):
-                    etas.append(f"{1e3 * float(r['eta_max']):.0f}")
-            cells.append(" / ".join(etas))
+                if r is not None and r.get("eta_crest") is not None and math.isfinite(float(r["eta_crest"])):
+                    etas.append(f"{1e3 * float(r['eta_crest']):.0f} / {1e3 * float(r['eta_trough']):.0f}")
+            cells.append(", ".join(etas))
         lines.append(f"| {w:.3f} | " + " | ".join(cells) + " |")
     failed = [r for r in rows if r.get("status") != "ok" or not int(r.get("completed") or 0)]
     if failed:
@@ -407,8 +429,8 @@ def _plot(rows, forces, fits) -> None:
             if liquid == "sph" and sel:
                 bx.plot(om, [1e3 * float(r["eta_amp"]) for r in sel], "^", color=color, ms=5,
                         label="SPH, amplitude at W")
-                bx.plot(om, [1e3 * float(r["eta_max"]) for r in sel], "v", color=color, ms=5,
-                        mfc="none", label="SPH, largest excursion")
+                bx.plot(om, [1e3 * float(r["eta_crest"]) for r in sel], "v", color=color, ms=5,
+                        mfc="none", label="SPH, highest crest")
         ax.set_ylim(0, 60)
         ax.set_ylabel("amplification k |x| / F0 (-)")
         ax.set_title(f"F0 = {force:g} N")
@@ -423,6 +445,50 @@ def _plot(rows, forces, fits) -> None:
     fig.suptitle("Tuned liquid damper: tank B on a 5000 kg structure, forced response")
     fig.tight_layout()
     fig.savefig(RESULTS / "tld_sweep.png", dpi=120)
+
+
+def _plot_series(rows, forces) -> None:
+    """The last 4 periods of the SPH runs at each amplitude's highest measured point: the
+    floor's motion and the surface at the left wall over the still depth, beside linear
+    theory's steady state (the liquid undamped, and with the equivalent damper of that
+    amplitude's fit), from the time series kept in the runs' series folder."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    picks = []
+    for force in forces:
+        om, amp, sel = series(rows, "sph", force)
+        if sel:
+            r = sel[int(np.argmax(amp))]
+            path = Path(str(r.get("series_dir") or ""), f"point_{int(r['point_id']):03d}.csv")
+            if path.is_file():
+                picks.append((force, r, path))
+    if not picks:
+        return
+    fig, axes = plt.subplots(2, len(picks), figsize=(5.5 * len(picks), 6), squeeze=False)
+    for j, (force, r, path) in enumerate(picks):
+        data = np.genfromtxt(path, delimiter=",", names=True)
+        omega = float(r["omega"])
+        period = 2 * math.pi / omega
+        t = data["time"]
+        last = t >= t[-1] - 4 * period
+        tt = t[last] - t[last][0]
+        axes[0, j].plot(tt, 1e3 * data["x"][last], color="tab:red", lw=1, label="SPH (FMUs)")
+        axes[1, j].plot(tt, data["eta_left"][last] / SYSTEM.fill_depth, color="tab:red", lw=1,
+                        label="SPH (FMUs)")
+        x_lin = force * tld.receptance(SYSTEM, omega) * np.exp(1j * omega * t[last])
+        axes[0, j].plot(tt, 1e3 * np.imag(x_lin), color="tab:blue", lw=0.8, ls="--",
+                        label="linear theory, undamped (steady)")
+        axes[0, j].set_title(f"F0 = {force:g} N, W = {omega:g} rad/s")
+        axes[0, j].set_ylabel("floor displacement x (mm)")
+        axes[1, j].set_ylabel("surface at the left wall / still depth (-)")
+        axes[1, j].set_xlabel("time over the last 4 periods (s)")
+        for ax in axes[:, j]:
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.suptitle("SPH damper at its highest measured response")
+    fig.tight_layout()
+    fig.savefig(RESULTS / "tld_sweep_series.png", dpi=110)
 
 
 def main(argv=None) -> int:

@@ -140,9 +140,11 @@ def sweep_point(point: dict) -> dict:
     slosh FMU settings), ``fmu_dir``, ``series_dir`` (a folder for the run's time series
     as CSV, every ``series_every``-th row). Returns the floor's steady amplitude ``x_amp``
     (m), its amplification k x_amp / F0, its phase, ``x_amp_before`` (the amplitude over the
-    ``cycles`` periods before, the transient's trace), the surface's amplitude at the left
-    wall ``eta_amp`` and its largest excursion ``eta_max`` (m), the mean coupling
-    iterations, CPU and simulated seconds, and whether the run completed."""
+    ``cycles`` periods before, the transient's trace), the surface at the left wall: its
+    amplitude at W ``eta_amp``, its largest excursion ``eta_max`` and its highest crest and
+    lowest trough over the last periods ``eta_crest``, ``eta_trough`` (m, from the still
+    level: the SPH probe reads about -dx/2 at rest), the mean coupling iterations, CPU and
+    simulated seconds, and whether the run completed."""
     system = point_system(point)
     liquid, force, omega = point["liquid"], float(point["force"]), float(point["omega"])
     duration, cycles = float(point["duration"]), int(point.get("cycles", 5))
@@ -162,12 +164,14 @@ def sweep_point(point: dict) -> dict:
     period = 2 * math.pi / omega
     if not run.success or t[-1] < 2 * cycles * period:
         return dict(out, x_amp=math.nan, amplification=math.nan, phase=math.nan,
-                    x_amp_before=math.nan, eta_amp=math.nan, eta_max=math.nan)
+                    x_amp_before=math.nan, eta_amp=math.nan, eta_max=math.nan,
+                    eta_crest=math.nan, eta_trough=math.nan)
     amp, phase = steady_amplitude(t, x, omega, cycles)
     before = t <= t[-1] - cycles * period + 1e-12
     amp_before, _ = steady_amplitude(t[before], x[before], omega, cycles)
     eta_amp, _ = steady_amplitude(t, run.table["eta_left"], omega, cycles)
     last = t >= t[-1] - cycles * period - 1e-12
+    eta = run.table["eta_left"][last]
     return dict(out, x_amp=amp, amplification=system.stiffness * amp / force, phase=phase,
-                x_amp_before=amp_before, eta_amp=eta_amp,
-                eta_max=float(np.max(np.abs(run.table["eta_left"][last]))))
+                x_amp_before=amp_before, eta_amp=eta_amp, eta_max=float(np.max(np.abs(eta))),
+                eta_crest=float(np.max(eta)), eta_trough=float(np.min(eta)))
