@@ -65,6 +65,9 @@ DURATIONS = {("sph", False): 120.0, ("sph", True): 80.0, ("linear", False): 300.
 #: towards higher frequencies (a hardening liquid) and drop steeply past their tops.
 OMEGAS_LARGE_SPH = (3.98, 4.00, 4.02, 4.67, 4.70)
 CYCLES = 5
+#: N: from this amplitude on a point runs with the large-amplitude durations and extra
+#: frequencies.
+LARGE_FORCE = 50.0
 #: The SPH settings the report lists (the slosh FMU's parameters that are not geometry).
 GEOMETRY = {"tank_length", "tank_height", "fill_depth", "tank_width", "cm_x", "cm_y",
             "probe_x", "rho", "gravity", "fidelity", "n_modes", "max_accel", "max_retries",
@@ -86,11 +89,10 @@ def parse_sph(items) -> dict:
 
 def make_points(args, sph: dict) -> list[dict]:
     forces = [float(f) for f in args.forces.split(",")]
-    large = max(forces)
     points = []
     for liquid in args.liquids.split(","):
         for force in forces:
-            big = force == large and len(forces) > 1
+            big = force >= LARGE_FORCE
             extra = OMEGAS_LARGE_SPH if big and liquid == "sph" and args.extra else ()
             for omega in sorted(set(args.omegas) | set(extra)):
                 points.append(dict(study.system_point(SYSTEM), liquid=liquid, force=force,
@@ -498,7 +500,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="Dask workers (0: in-process)")
     ap.add_argument("--dx", type=float, default=0.032, help="m, SPH particle spacing")
     ap.add_argument("--forces", default="2,10,100",
-                    help="N, the amplitudes F0 (the largest runs with the large-amplitude durations)")
+                    help=f"N, the amplitudes F0 (from {LARGE_FORCE:g} N with the large-amplitude "
+                         "durations)")
     ap.add_argument("--liquids", default="sph,linear,frozen,none")
     ap.add_argument("--sph", action="append", metavar="KEY=VALUE",
                     help="a slosh FMU setting for the SPH runs (repeatable)")

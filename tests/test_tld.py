@@ -226,6 +226,14 @@ def test_damper_impedance_from_the_motion_alone():
         assert g.imag > 0
 
 
+def test_invert_damper_recovers_the_damper_from_one_point():
+    # one forcing frequency near the damper's resonance fixes both unknowns (1e-7)
+    for omega_d, zeta_d, omega in ((4.15, 0.023, 3.9), (4.3, 0.004, 4.55), (4.228, 0.08, 4.0)):
+        g = complex(tld.damper_impedance(SYSTEM.with_damper(omega_d, zeta_d), omega))
+        w, z = tld.invert_damper(SYSTEM, omega, g)
+        assert (w, z) == (pytest.approx(omega_d, rel=1e-7), pytest.approx(zeta_d, rel=1e-6))
+
+
 def test_equivalent_damper_fits_recover_their_parameters():
     truth = SYSTEM.with_damper(4.15, 0.023)
     omegas = np.linspace(3.6, 4.9, 14)

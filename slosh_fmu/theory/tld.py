@@ -357,6 +357,27 @@ def motion_impedance(system: TLDSystem, omega, force_amplitude, amplitude, phase
     return complex(g - (system.stiffness - system.mass * W**2 + 1j * system.damping * W))
 
 
+def invert_damper(system: TLDSystem, omega, impedance) -> tuple[float, float]:
+    """(omega_d, zeta_d) of the equivalent damper whose :func:`damper_impedance` at the
+    forcing frequency ``omega`` is ``impedance`` (a measured G, :func:`motion_impedance`):
+    two real equations for two unknowns, solved by least squares within +-30 % of linear
+    theory's omega_1. Well posed near the damper's resonance, where G depends strongly on
+    both; far from it G is the liquid's mass and says little about them."""
+    g = complex(impedance)
+    w1 = float(system.tank.omega[0])
+
+    def resid(p):
+        m = complex(damper_impedance(system.with_damper(p[0] * w1, p[1]), omega))
+        return [(m.real - g.real) / abs(g), (m.imag - g.imag) / abs(g)]
+
+    best = None
+    for start in ([1.0, 0.01], [0.95, 0.05], [1.05, 0.05], [1.0, 0.3]):
+        r = least_squares(resid, start, bounds=([0.7, 0.0], [1.3, 5.0]), xtol=1e-14, ftol=1e-14)
+        if best is None or r.cost < best.cost:
+            best = r
+    return float(best.x[0] * w1), float(best.x[1])
+
+
 # --------------------------------------------------------------------- sizing a damper
 
 
