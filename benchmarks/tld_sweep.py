@@ -196,7 +196,7 @@ def add_impedance(rows) -> None:
     (:func:`slosh_fmu.theory.tld.motion_impedance`): zeta_e = C_e / (2 sqrt(k m)), the
     damping ratio the liquid adds to the structure, and the added mass m_e = -K_e / W^2."""
     for r in rows:
-        r["zeta_e"] = r["added_mass"] = math.nan
+        r["zeta_e"] = r["added_mass"] = r["omega_d"] = r["zeta_d"] = math.nan
         if r["liquid"] == "none" or r.get("status") != "ok" or r.get("phase") is None:
             continue
         if not (math.isfinite(float(r["x_amp"])) and float(r["x_amp"]) > 0):
@@ -206,6 +206,7 @@ def add_impedance(rows) -> None:
                                  float(r["phase"]))
         r["zeta_e"] = g.imag / omega / (2.0 * math.sqrt(SYSTEM.stiffness * SYSTEM.mass))
         r["added_mass"] = -g.real / omega**2
+        r["omega_d"], r["zeta_d"] = tld.invert_damper(SYSTEM, omega, g)
 
 
 def write_report(rows, args, sph: dict) -> None:
@@ -343,6 +344,25 @@ def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str
                   "|---|---|---|---|---|"]
         for (liquid, force), (e, b, f) in worst.items():
             lines.append(f"| {liquid} | {force:g} | {e:.2e} | {b:.2e} | {f:.2e} |")
+    lines += ["", "## The equivalent damper point by point", "",
+              "At each point near a peak (A at least half the largest of its curve), the "
+              "equivalent damper whose impedance at W is the one the floor's motion shows "
+              "(`invert_damper`): the damper the structure feels at that frequency and "
+              "amplitude; crest: the surface's highest elevation at the left wall (mm).", "",
+              "| liquid | F0 (N) | W (rad/s) | A | omega_d / omega_1 - 1 | zeta_d | zeta_e | crest (mm) |",
+              "|---|---|---|---|---|---|---|---|"]
+    w1 = float(SYSTEM.tank.omega[0])
+    for liquid in ("linear", "sph"):
+        for force in forces:
+            om, amp, sel = series(rows, liquid, force)
+            for r in sel:
+                if float(r["amplification"]) < 0.5 * float(np.max(amp)) or not math.isfinite(r["omega_d"]):
+                    continue
+                crest = r.get("eta_crest")
+                crest = f"{1e3 * float(crest):.0f}" if crest is not None and math.isfinite(float(crest)) else "—"
+                lines.append(f"| {liquid} | {force:g} | {float(r['omega']):.3f} | {float(r['amplification']):.2f} | "
+                             f"{100 * (r['omega_d'] / w1 - 1):+.2f} % | {r['zeta_d']:.4f} | "
+                             f"{r['zeta_e']:.4f} | {crest} |")
     lines += ["", "## Points", "", "A = k |x| / F0 at each forcing frequency; sph crest / "
               "trough: the surface's highest and lowest elevation at the left wall over the "
               "last periods (mm from the still level; the probe reads about -dx/2 at rest), "
