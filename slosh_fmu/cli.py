@@ -18,14 +18,12 @@ import numba
 from . import plots
 from .api import cosimulate, simulate
 from .cosim.masters import MASTERS
-from .errors import ParameterError, SloshError
+from .errors import ParameterError, SloshError, check_choice, check_positive
 from .liquid.registry import FIDELITIES
-from .report import report_coupled, report_prescribed, with_columns
-from .scene.derive import liquid_mass
+from .report import report_cosim, report_coupled, report_prescribed
 from .scene.loader import available_scenes, load_scene
 from .studies.compare import compare
 from .studies.tradeoff import make_study, run_study
-from .theory.references import coupled_references
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -139,28 +137,23 @@ def _cosim(args) -> int:
                    duration=args.duration, fmu_dir=args.fmu_dir,
                    extrapolation=args.extrapolation, progress=not args.no_progress,
                    wall_limit=not args.no_wall_limit)
-    t = r.table["time"]
-    refs = coupled_references(scene, t, liquid_mass(scene))
-    r.table = with_columns(r.table, refs)
-    r.to_csv(out / "timeseries.csv")
-    series = {"x": [(t, refs["x_rigid"], "fully filled"), (t, refs["x_linear"], "linear mechanical model")],
-              "vx": [(t, refs["vx_rigid"], "fully filled"), (t, refs["vx_linear"], "linear mechanical model")]}
     subs = int(r.table["substeps"].max()) if len(r.table) else 1
     title = (f"{scene.name}: co-simulation, {args.master}, H = {args.step:g} s"
              + (f" in {subs} substeps" if subs > 1 else ""))
-    plots.plot_histories(r.table, out / "tank_motion.png", columns=("x", "vx"), reference=series, title=title)
-    plots.plot_histories(r.table, out / "coupling.png", columns=("slosh_Fx_mean", "iterations"), title=title)
-    print(f"{scene.name}: {r.message}; {len(t) - 1} communication steps, {r.wall_time:.1f} s wall; "
+    report_cosim(scene, r, out, title)
+    print(f"{scene.name}: {r.message}; {len(r.table) - 1} communication steps, {r.wall_time:.1f} s wall; "
           f"wrote {out / 'timeseries.csv'}, tank_motion.png, coupling.png")
     return 0 if r.success else 3
 
 
 def _compare(args) -> int:
     scene = _coupled_scene(args)
+    steps, masters = _steps(args.steps), tuple(args.masters.split(","))
+    for m in masters:   # before the monolithic reference run, not after it
+        check_choice("--masters", m, MASTERS)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    steps = tuple(float(s) for s in args.steps.split(","))
-    rows, _ = compare(scene, steps=steps, masters=tuple(args.masters.split(",")),
+    rows, _ = compare(scene, steps=steps, masters=masters,
                       duration=args.duration, fmu_dir=args.fmu_dir, progress=True,
                       wall_limit=not args.no_wall_limit)
     keys = ["master", "step", "x", "vx", "slosh_Fx", "wall_time", "iterations", "substeps", "success"]
@@ -175,6 +168,17 @@ def _compare(args) -> int:
               f"{r['wall_time']:.1f} | {r['iterations']:.2f} |")
     plots.plot_compare(rows, out / "compare.png", title=scene.name)
     return 0
+
+
+def _steps(text: str) -> tuple[float, ...]:
+    """The communication steps of ``--steps`` (comma-separated numbers > 0, s)."""
+    try:
+        steps = tuple(float(h) for h in text.split(","))
+    except ValueError:
+        raise ParameterError(f"--steps = {text!r} must be comma-separated numbers (s)") from None
+    for h in steps:
+        check_positive("--steps", h)
+    return steps
 
 
 def _tradeoff(args) -> int:

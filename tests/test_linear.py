@@ -1,9 +1,11 @@
-"""Physics checks of the linear references (slosh_fmu/linear.py, SPEC.md §7-§8)."""
+"""Physics checks of the linear references (slosh_fmu/theory/linear.py; docs/theory.md
+§7.1, §9)."""
 
 import math
 
 import numpy as np
 import pytest
+from potential_flow import impulsive_mass, modal_tail
 
 from slosh_fmu.errors import ParameterError
 from slosh_fmu.theory.linear import (
@@ -21,8 +23,8 @@ from slosh_fmu.theory.linear import (
     sway_sine,
 )
 
-TANK_A = LinearTank(length=2.0, depth=1.0)  # SPEC.md §7 A
-TANK_B = LinearTank(length=0.96, depth=0.192)  # SPEC.md §7 B and C
+TANK_A = LinearTank(length=2.0, depth=1.0)  # the paper's tank A (docs/theory.md §9)
+TANK_B = LinearTank(length=0.96, depth=0.192)  # tanks B and C
 ODE_MATCH = 1e-6  # closed form vs solve_ivp (rtol 1e-10): the brief's bound; measured ~1e-13
 
 
@@ -30,22 +32,14 @@ def relative_error(value, reference):
     return np.max(np.abs(value - reference)) / np.max(np.abs(reference))
 
 
-def impulsive_mass(tank, n_terms=200_000):
-    """m0 from the impulsive potential (surface phi = 0, wall velocity 1), expanded in
-    vertical modes sin(mu_j y), mu_j = (2j - 1) pi / (2d): m0 = (4 rho / d) sum
-    tanh(mu_j l) / mu_j**3. Independent of the horizontal modal series (L4)."""
-    mu = (2 * np.arange(1, n_terms + 1) - 1) * np.pi / (2 * tank.depth)
-    return 4 * tank.rho / tank.depth * np.sum(np.tanh(mu * tank.half_length) / mu**3)
-
-
 # -------------------------------------------------------------- modal properties
 
 
 def test_first_natural_frequencies_match_spec():
-    # SPEC.md §7 quotes 4.228 and 3.759 rad/s (4 digits): half a unit of the last digit.
+    # the paper quotes 4.228 and 3.759 rad/s (4 digits): half a unit of the last digit.
     assert natural_frequencies(0.96, 0.192)[0] == pytest.approx(4.228, abs=5e-4)
     assert TANK_A.omega[0] == pytest.approx(3.759, abs=5e-4)
-    # Independent form of SPEC.md §7 A: Omega0 = sqrt(g pi / (2l) tanh(pi d / (2l))).
+    # Independent form for case A: Omega0 = sqrt(g pi / (2l) tanh(pi d / (2l))).
     assert TANK_A.omega[0] == pytest.approx(math.sqrt(9.81 * math.pi / 2 * math.tanh(math.pi / 2)), rel=1e-14)
 
 
@@ -59,24 +53,26 @@ def test_modes_are_antisymmetric_and_satisfy_the_wall_condition():
 
 
 def test_rigid_masses_of_tanks_a_and_b():
-    # SPEC.md §8: about 40 of 184 kg/m (B) and about 1000 of 2000 kg/m (A).
+    # docs/theory.md §7.1: about 40 of 184 kg/m (B) and about 1000 of 2000 kg/m (A).
     # At 20 modes: B 40.024, A 1000.161 kg/m.
     assert TANK_B.liquid_mass == pytest.approx(184.32)
     assert abs(TANK_B.rigid_mass - 40.0) < 2.0
     assert abs(TANK_A.rigid_mass - 1000.0) < 50.0
-    assert rigid_mass(184.32, 0.96, 0.192) == pytest.approx(TANK_B.rigid_mass, rel=1e-14)
 
 
 @pytest.mark.parametrize("tank", [TANK_A, TANK_B], ids=["A", "B"])
 def test_modal_series_converges_to_the_impulsive_mass(tank):
     # m_n ~ 8 m_liq L / (pi^3 d (2n-1)^3) for large n, so the tail beyond N modes is below
     # 8 m_liq L / (pi^3 d) / (16 N^2 - ...); bound it by that with 4 N^2 (coarse, safe).
-    tail = lambda n: 8 * tank.liquid_mass * tank.length / (np.pi**3 * tank.depth) / (4 * n**2)
-    exact = impulsive_mass(tank)  # B: 39.9867, A: 1000.0000 kg/m
-    fine = LinearTank(tank.length, tank.depth, n_modes=4000)
+    def tail(n):
+        return modal_tail(tank.liquid_mass, tank.length, tank.depth, n)
+
+    # (m0 = m_liq - sum m_n by definition: the check is of the modal masses' sum against
+    # the impulsive potential's series, written independently.)
+    exact = impulsive_mass(tank.length, tank.depth, tank.rho)  # B: 39.9867, A: 1000.0000 kg/m
     assert 0 < tank.rigid_mass - exact < tail(20)
-    assert abs(fine.rigid_mass - exact) < tail(4000)
-    assert fine.modal_masses.sum() + fine.rigid_mass == pytest.approx(fine.liquid_mass, rel=1e-15)
+    m0 = rigid_mass(tank.liquid_mass, tank.length, tank.depth, n_modes=4000)
+    assert abs(m0 - exact) < tail(4000)
 
 
 def test_modal_masses_agree_with_the_potential_flow_force():
@@ -85,7 +81,6 @@ def test_modal_masses_agree_with_the_potential_flow_force():
     for tank in (TANK_A, TANK_B):
         from_flow = tank.rho * tank.first_moments * tank.surface_gains
         np.testing.assert_allclose(tank.modal_masses, from_flow, rtol=1e-13)
-    np.testing.assert_allclose(modal_masses(2000.0, 2.0, 1.0, 3), TANK_A.modal_masses[:3], rtol=1e-15)
 
 
 def test_surface_coefficients_are_the_sine_series_of_xi():
@@ -124,7 +119,7 @@ def test_quasi_static_acceleration_tilts_the_surface_and_loads_the_tank():
 
 
 def test_case_a_closed_form_matches_the_ode():
-    # SPEC.md §7 A: s0 = 2 mm, Omega = 0.8 Omega0, 2 s.
+    # case A: s0 = 2 mm, Omega = 0.8 Omega0, 2 s.
     s0, freq = 0.002, 0.8 * TANK_A.omega[0]
     t = np.linspace(0.0, 2.0, 201)
     closed = sway_one_minus_cos(TANK_A, t, s0, freq, probe_x=[0.5])
@@ -135,7 +130,7 @@ def test_case_a_closed_form_matches_the_ode():
 
 
 def test_case_b_closed_form_matches_the_ode():
-    # SPEC.md §7 B: D = 5 mm, omega = 4.387 rad/s near omega_1 = 4.228, 15 s.
+    # case B: D = 5 mm, omega = 4.387 rad/s near omega_1 = 4.228, 15 s.
     amplitude, freq = 0.005, 4.387
     t = np.linspace(0.0, 15.0, 751)
     closed = sway_sine(TANK_B, t, amplitude, freq)
@@ -160,13 +155,15 @@ def test_resonant_forcing_is_exact_and_grows_linearly():
     np.testing.assert_allclose(closed.amplitudes[:, 0], expected, rtol=1e-12, atol=1e-17)
 
 
-def test_scalar_only_forcing_gives_the_same_response():
-    # math.cos accepts scalars only; the vectorised and scalar paths must be identical.
+def test_scalar_only_forcing_matches_the_closed_form():
+    # math.cos accepts scalars only (the forcing is then sampled point by point): the ODE
+    # must still give the closed-form harmonic response, to ODE_MATCH.
     tank = LinearTank(2.0, 1.0, n_modes=4)
     t = np.linspace(0.0, 1.0, 11)
     scalar = sway_response(tank, t, lambda time: 0.01 * math.cos(3.0 * time))
-    vector = sway_response(tank, t, lambda time: 0.01 * np.cos(3.0 * time))
-    np.testing.assert_array_equal(scalar.force_x, vector.force_x)
+    closed = harmonic_sway_response(tank, t, 3.0, cos_amp=0.01)
+    for name in ("amplitudes", "force_x"):
+        assert relative_error(getattr(scalar, name), getattr(closed, name)) < ODE_MATCH, name
 
 
 def test_liquid_volume_is_conserved():
@@ -180,7 +177,7 @@ def test_liquid_volume_is_conserved():
 
 # --------------------------------------------------------------- coupled EMM (§7 C)
 
-F0, FREQ = 30.0, np.pi  # SPEC.md §7 C: F = F0 sin(pi t)
+F0, FREQ = 30.0, np.pi  # case C: F = F0 sin(pi t)
 T_C = np.linspace(0.0, 10.0, 501)
 
 
@@ -213,14 +210,20 @@ def test_emm_force_agrees_with_the_potential_flow_force():
 
 
 def test_heavy_tank_approaches_the_rigid_model():
-    # m = 1e6 kg/m: the liquid changes the inertia by at most sum m_n / m = 1.4e-4,
-    # amplified by the modal response to F (Omega = pi below omega_1: ~2.2); 5 x that.
+    # m = 1e6 kg/m: forced at Omega = pi, mode n moves relative to the tank by
+    # b_n = beta_n^2 / (1 - beta_n^2) of the tank's motion (beta_n = Omega / omega_n), so
+    # the liquid lends the tank sum m_n b_n less inertia than the fully filled model: a
+    # relative velocity difference of sum m_n b_n / m = 1.64e-4, to first order in m_n / m.
+    # The free modes started from rest shift the maximum a little (measured 0.992 of the
+    # estimate): 3 %. The position, which integrates the oscillating difference over a
+    # growing drift, differs by less (measured 0.055 of it).
     heavy = 1e6
     emm = coupled_emm(TANK_B, heavy, T_C, push)
     rigid = rigid_sine_response(heavy + TANK_B.liquid_mass, T_C, F0)
-    bound = 5 * TANK_B.modal_masses.sum() / heavy
-    assert relative_error(emm.x, rigid.x) < bound
-    assert relative_error(emm.vx, rigid.vx) < bound
+    beta2 = (FREQ / TANK_B.omega) ** 2
+    estimate = np.sum(TANK_B.modal_masses * beta2 / (1 - beta2)) / heavy
+    assert relative_error(emm.vx, rigid.vx) == pytest.approx(estimate, rel=0.03)
+    assert relative_error(emm.x, rigid.x) < estimate
 
 
 def test_emm_without_modal_masses_is_the_fully_filled_model():

@@ -7,6 +7,7 @@ import numpy as np
 
 from ..component import StepOutcome
 from ..mechanics.frame import Kinematics
+from ..sph.eos import density
 from ..sph.solver import ParticleState, SPHSolver, hydrostatic_lattice
 from .contract import SloshSetup
 from .modal import LinearSloshModel, ModalLiquid
@@ -22,10 +23,11 @@ AUTO_SPIN_LIMIT = 0.3
 
 def sph_state_from_modal(setup: SloshSetup, liquid: ModalLiquid, kin):
     """SPH particles (:class:`~slosh_fmu.sph.solver.ParticleState`) carrying the linear
-    solution: the hydrostatic lattice's columns stretched to the modal surface
-    d + eta(x) (masses scaled with the cell areas), the relative velocity of the modal
-    potential flow and its pressure (:meth:`ModalLiquid.fields`; density from the
-    inverted eq. 12), so that the SPH wall load starts close to the linear load."""
+    solution: the hydrostatic lattice's columns stretched to the modal surface d + eta(x)
+    (masses scaled with the cell areas), the relative velocity of the modal potential flow and
+    its pressure (:meth:`ModalLiquid.fields`; density from the inverted Tait equation,
+    theory.md eq. (9)); theory.md eq. (67), so that the SPH wall load starts close to the
+    linear load."""
     cfg = setup.config
     lat = hydrostatic_lattice(cfg)
     d = cfg.fill_depth
@@ -33,8 +35,8 @@ def sph_state_from_modal(setup: SloshSetup, liquid: ModalLiquid, kin):
     stretch = 1.0 + eta / d
     y = lat.y * stretch
     vx, vy, p = liquid.fields(kin, lat.x, y)
-    b = cfg.rho0 * cfg.c0**2 / 7.0
-    rho = cfg.rho0 * np.maximum(1.0 + p / b, 1e-3) ** (1.0 / 7.0)      # eq. 12 inverted
+    floor = -0.999 * cfg.p0                      # the inverse needs p > -P0
+    rho = np.array([density(max(float(pk), floor), cfg.rho0, cfg.c0) for pk in p])
     m = rho * cfg.dx_x * cfg.dx_y * stretch
     return ParticleState(lat.x.copy(), y, vx, vy, rho, m)
 
@@ -45,7 +47,8 @@ class AutoSloshModel:
     Starts in 'linear' (as cheap as 'frozen', measured in ``benchmarks/fidelity.py``, and
     exact where 'frozen' is: 'frozen' is never chosen). After each step it checks, on the
     state at the step's end, (1) max(|eta_left|, |eta_right|) > auto_wall_fraction *
-    min(fill_depth, tank_height - fill_depth) and (2) |omega| > AUTO_SPIN_LIMIT * omega_1.
+    min(fill_depth, tank_height - fill_depth) and (2) |omega| > AUTO_SPIN_LIMIT * omega_1
+    (theory.md eq. (66)).
     When one holds, it hands over to 'sph' at the step's end: particles from the modal
     solution (:func:`sph_state_from_modal`), the SPH probes measuring eta against the
     still lattice (as a pure SPH run does), the step's mean load the linear one (its
