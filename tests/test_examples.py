@@ -79,3 +79,48 @@ def test_libcosim_runs_the_shipped_ssp_file(dist):
     r = cosimulate("paper-c-30N-100kg", master="gauss-seidel", step=0.005, duration=0.2,
                    fmu_dir=dist)
     assert vx == pytest.approx(r["vx"][-1], rel=0.02)
+
+
+def _tld_example():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("tld_example", EXAMPLES / "tld.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_tld_example_linear_liquid_lowers_the_resonance_as_theory_predicts(tmp_path):
+    # the example's system with the slosh FMU's modal liquid: the same linear model as the
+    # closed form (T4), so the FMUs' peak ratio differs from theory's only by the iqn-ils
+    # master's error of holding the accelerations over H = 0.02 s, second order in H and
+    # measured 2.2e-3 of the peak (docs/tld.md, which master); two peaks in the ratio: 1e-2
+    tld_example = _tld_example()
+    r = tld_example.main(["--duration", "20", "--liquid", "linear", "--out", str(tmp_path)])
+    assert r["peak"]["none"] == pytest.approx(r["theory"]["none"], rel=1e-6)
+    assert r["reduction"] == pytest.approx(r["reduction_theory"], rel=1e-2)
+    assert r["reduction_theory"] > 5.0         # 6.1: the damper's effect, not round-off
+    assert r["figure"].is_file() and r["ssd"].is_file()
+
+
+def test_tld_example_sph_damper_lowers_the_resonance_within_linear_theorys_band(tmp_path):
+    # the SPH liquid at a coarse 4 particle layers, 20 s from rest at the bare structure's
+    # resonance. Linear theory with an equivalent damper ((T1), first mode's frequency
+    # omega_d and damping ratio zeta_d) predicts the ratio of the bare structure's peak to
+    # the damped one over the last quarter; the SPH liquid's own omega_d and zeta_d are
+    # measured in docs/tld.md (frequency sweeps and free decays, dx = 12-32 mm and 2-100 N:
+    # omega_d within -1.1 % .. +1.3 % of omega_1, zeta_d 0.2 % .. 2.4 %), so the band is
+    # linear theory's over omega_d / omega_1 in [0.98, 1.02] and zeta_d in [0, 0.03]
+    tld_example = _tld_example()
+    r = tld_example.main(["--duration", "20", "--dx", "0.036", "--out", str(tmp_path)])
+    from slosh_fmu.theory import tld
+    system, omega = r["system"], r["omega"]
+    t = r["runs"]["sph"].table["time"]
+    bare = tld_example.late_peak(t, tld.forced_response(system, t, tld_example.FORCE, omega, "none"), 20.0)
+    band = []
+    for zeta in (0.0, 0.005, 0.01, 0.02, 0.03):
+        for ratio in (0.98, 0.99, 1.0, 1.01, 1.02):
+            damper = system.with_damper(ratio * float(system.tank.omega[0]), zeta)
+            x = tld.forced_response(damper, t, tld_example.FORCE, omega)
+            band.append(bare / tld_example.late_peak(t, x, 20.0))
+    assert min(band) > 4.0                      # 4.7 .. 21: the band is a reduction
+    assert min(band) <= r["reduction"] <= max(band), (r["reduction"], min(band), max(band))
