@@ -11,7 +11,7 @@ at the cost of one short run each. The linear liquid (the slosh FMU's modal mode
 the same way as a check of the method (its fit must give zeta_d ~ 0 and omega_1).
 
     python benchmarks/tld_decay.py [--dx 0.032,0.024,0.016,0.012] [--duration 40] [--x0 0.002]
-        [--sph KEY=VALUE ...]
+        [--preset NAME] [--sph KEY=VALUE ...]
 
 writes ``benchmarks/results/tld_decay.md``, ``tld_decay.csv`` (the floor's motion of each
 run) and ``tld_decay.png``.
@@ -30,6 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from slosh_fmu.fmi.tld import preset_parameters  # noqa: E402
 from slosh_fmu.studies import tld as study  # noqa: E402
 from slosh_fmu.theory import tld  # noqa: E402
 
@@ -55,10 +56,13 @@ def main(argv=None) -> int:
     ap.add_argument("--dx", default="0.032,0.024,0.016,0.012", help="m, SPH spacings")
     ap.add_argument("--duration", type=float, default=40.0, help="s, simulated per run")
     ap.add_argument("--x0", type=float, default=0.002, help="m, initial displacement")
+    ap.add_argument("--preset", default=None,
+                    help="an SPH preset for the SPH runs (slosh_fmu.scene.presets; default: "
+                         "the slosh FMU's own defaults); --sph overrides its keys")
     ap.add_argument("--sph", action="append", metavar="KEY=VALUE",
                     help="a slosh FMU setting for the SPH runs (repeatable)")
     args = ap.parse_args(argv)
-    sph = parse_sph(args.sph)
+    sph = {**(preset_parameters(args.preset) if args.preset else {}), **parse_sph(args.sph)}
     cases = [("linear", None)] + [("sph", float(v)) for v in args.dx.split(",")]
     theory = sorted(tld.peaks(SYSTEM), key=lambda p: p.omega)
     rows, series = [], {}

@@ -16,7 +16,8 @@ equivalent damper fitted to each SPH curve (its first mode's frequency and dampi
 :func:`~slosh_fmu.theory.tld.fit_damper`).
 
     python benchmarks/tld_sweep.py [--workers 2] [--dx 0.032] [--forces 2,100]
-        [--liquids sph,linear,frozen,none] [--sph KEY=VALUE ...] [--resume] [--report-only]
+        [--liquids sph,linear,frozen,none] [--preset NAME] [--sph KEY=VALUE ...] [--resume]
+        [--report-only]
 
 writes ``benchmarks/results/tld_sweep.csv`` (one row per point), ``tld_sweep.md``,
 ``tld_sweep.png`` and ``tld_sweep_series.png`` (the SPH runs' highest responses over time);
@@ -43,7 +44,7 @@ if str(ROOT) not in sys.path:
 from fmpy import read_model_description  # noqa: E402
 
 from slosh_fmu.cosim.run import ensure_fmu  # noqa: E402
-from slosh_fmu.fmi.tld import SLOSH_PARAMETERS  # noqa: E402
+from slosh_fmu.fmi.tld import SLOSH_PARAMETERS, preset_parameters  # noqa: E402
 from slosh_fmu.studies import tld as study  # noqa: E402
 from slosh_fmu.studies.sweep import read_rows, run_sweep  # noqa: E402
 from slosh_fmu.theory import tld  # noqa: E402
@@ -523,6 +524,9 @@ def main(argv=None) -> int:
                     help=f"N, the amplitudes F0 (from {LARGE_FORCE:g} N with the large-amplitude "
                          "durations)")
     ap.add_argument("--liquids", default="sph,linear,frozen,none")
+    ap.add_argument("--preset", default=None,
+                    help="an SPH preset for the SPH runs (slosh_fmu.scene.presets; default: "
+                         "the slosh FMU's own defaults); --sph overrides its keys")
     ap.add_argument("--sph", action="append", metavar="KEY=VALUE",
                     help="a slosh FMU setting for the SPH runs (repeatable)")
     ap.add_argument("--duration-scale", type=float, default=1.0,
@@ -537,7 +541,7 @@ def main(argv=None) -> int:
     ap.add_argument("--report-only", action="store_true", help="rewrite .md and .png from the CSV")
     args = ap.parse_args(argv)
     args.argv = list(argv if argv is not None else sys.argv[1:])
-    sph = parse_sph(args.sph)
+    sph = {**(preset_parameters(args.preset) if args.preset else {}), **parse_sph(args.sph)}
     args.omegas = [float(w) for w in args.omegas.split(",")]
     RESULTS = Path(args.results)
     csv = RESULTS / "tld_sweep.csv"

@@ -19,7 +19,8 @@ from scipy.integrate import dblquad, quad, solve_ivp
 from slosh_fmu.cosim import libcosim as lr
 from slosh_fmu.cosim.run import cosimulate_fmus, ensure_fmu, is_current
 from slosh_fmu.errors import ParameterError
-from slosh_fmu.fmi.tld import tld_parameters
+from slosh_fmu.fmi.tld import preset_parameters, tld_parameters
+from slosh_fmu.scene.presets import PRESETS
 from slosh_fmu.studies import tld as study
 from slosh_fmu.studies.sweep import run_sweep
 from slosh_fmu.theory import tld
@@ -253,6 +254,15 @@ def test_bad_input_is_refused_by_name():
         tld.receptance(SYSTEM, 4.0, "water")
     with pytest.raises(ParameterError, match="not slosh FMU parameters"):
         tld_parameters(SYSTEM, sph={"dxx": 0.02})
+    with pytest.raises(ParameterError, match="preset = 'nonesuch'"):
+        preset_parameters("nonesuch")
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_a_preset_reaches_the_slosh_fmu_as_its_parameters(name):
+    # a scene preset's settings become the slosh FMU's same-named parameters unchanged
+    slosh, _ = tld_parameters(SYSTEM, sph=preset_parameters(name))
+    assert {k: slosh[k] for k in PRESETS[name]} == PRESETS[name]
 
 
 # --------------------------------------------------------------------------------------

@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_choice
+from ..scene.presets import PRESETS
 from ..theory.tld import LIQUIDS, TLDSystem, receptance
 from .variables import SLOSH_TANK_VARIABLES
 
@@ -50,6 +51,18 @@ def slosh_parameters(system: TLDSystem, fidelity: str = "sph", dx: float | None 
                              f"{list(SLOSH_PARAMETERS)}")
     p.update(sph or {})
     return p
+
+
+def preset_parameters(name: str) -> dict:
+    """The slosh FMU settings of the SPH preset ``name`` (a scene's ``[sph] preset``,
+    :data:`slosh_fmu.scene.presets.PRESETS`), for the ``sph`` argument of
+    :func:`slosh_parameters`; a key the slosh FMU has no parameter for is an error."""
+    check_choice("preset", name, tuple(PRESETS))
+    values = dict(PRESETS[name])
+    missing = sorted(set(values) - set(SLOSH_PARAMETERS))
+    if missing:
+        raise ParameterError(f"preset = {name!r}: the slosh FMU has no parameter for {missing}")
+    return values
 
 
 def structure_parameters(system: TLDSystem, push_amplitude: float = 0.0,
