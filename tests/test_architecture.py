@@ -15,6 +15,7 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -115,6 +116,17 @@ def _graph():
         graph[module] = {t for t, _, f in _imports(module, path) if t and not t.startswith("<")
                          and f is None and t != module}
     return graph
+
+
+def test_pyproject_ships_every_subpackage():
+    """pyproject.toml lists the packages by hand (it maps ``models/`` into the wheel): the
+    list must be the tree's subpackages plus that mapped one."""
+    config = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]
+    on_disk = {".".join(p.parent.relative_to(PACKAGE.parent).parts)
+               for p in PACKAGE.rglob("__init__.py")}
+    mapped = set(config["package-dir"])
+    assert set(config["packages"]) == on_disk | mapped
+    assert all((PACKAGE.parent / d).is_dir() for d in config["package-dir"].values())
 
 
 def test_every_module_belongs_to_a_layer():

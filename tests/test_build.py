@@ -2,6 +2,7 @@
 locator, and the SSP system of paper case C."""
 
 import hashlib
+import os
 import math
 import shutil
 import subprocess
@@ -258,3 +259,35 @@ def test_ssd_binds_the_case_parameters(ssd, dist):
     step = exp.find("ssd:Annotations/ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm", NS)
     assert float(step.get("baseStepSize")) == PAPER_C_STEP
     assert float(exp.get("stopTime")) == PAPER_C_STOP
+
+
+def test_an_installed_wheel_ships_the_scenes_and_builds_the_fmus(tmp_path):
+    """A user who installs the wheel (not the checkout) gets the shipped scenes and can
+    build both FMUs: the slave scripts travel inside the package (pyproject.toml maps
+    ``models/`` to ``slosh_fmu.fmi.model_sources``). The wheel is unpacked into a folder of
+    its own and run from a working directory outside the checkout, so nothing of the
+    checkout is on the path."""
+    wheels = tmp_path / "wheels"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                    "-w", str(wheels), str(ROOT)], check=True, capture_output=True)
+    site = tmp_path / "site"
+    (wheel,) = wheels.glob("slosh_fmu-*.whl")
+    with zipfile.ZipFile(wheel) as z:
+        z.extractall(site)
+    work = tmp_path / "work"
+    work.mkdir()
+    code = ("import slosh_fmu, slosh_fmu.fmi.build as b; from pathlib import Path; "
+            "assert Path(slosh_fmu.__file__).is_relative_to(Path.cwd().parent / 'site'), "
+            "slosh_fmu.__file__; print(len(slosh_fmu.available_scenes())); "
+            "[print(b.build_fmu(n, Path('dist')).name) for n in ('SloshTank', 'RigidTank')]")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(site)
+    run = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True,
+                         text=True)
+    assert run.returncode == 0, run.stderr[-2000:]
+    lines = run.stdout.split()
+    shipped = sorted(p.stem for p in (ROOT / "slosh_fmu" / "scene" / "scenes").glob("*.toml"))
+    assert int(lines[0]) == len(shipped)
+    assert lines[1:] == ["SloshTank.fmu", "RigidTank.fmu"]
+    for name in ("SloshTank", "RigidTank"):
+        assert validate_fmu(str(work / "dist" / f"{name}.fmu")) == []

@@ -19,8 +19,11 @@ from .bundle import BUNDLE_PREFIX, write_bundle
 from .model_description import postprocess_model_description, rewrite_member
 from .variables import RIGID_TANK_VARIABLES, SLOSH_TANK_VARIABLES
 
-#: The folder of the slave scripts.
-MODELS = Path(__file__).resolve().parents[2] / "models"
+#: The folder of the slave scripts: the checkout's ``models/``, or in an installed wheel the
+#: copy that ships inside the package (``slosh_fmu/fmi/model_sources``, see pyproject.toml).
+_CHECKOUT_MODELS = Path(__file__).resolve().parents[2] / "models"
+MODELS = (_CHECKOUT_MODELS if (_CHECKOUT_MODELS / "fmu_slave.py").is_file()
+          else Path(__file__).resolve().parent / "model_sources")
 #: FMU name -> slave script.
 SCRIPTS = {"SloshTank": MODELS / "slosh_tank.py", "RigidTank": MODELS / "rigid_tank.py"}
 #: The scripts' shared bootstrap (finding the bundle, the FMI boundary), shipped beside them.
