@@ -9,8 +9,8 @@ Structure (C, no Python inside): ``models/structure/build.py`` compiles ``struct
 with the system's C compiler and zips it with its hand-written modelDescription.xml;
 :func:`build_fmu` runs that script's ``build_structure_fmu``.
 
-The sources of all three live in ``models/`` beside the package, so building needs a
-checkout of the project (an installed wheel ships ``slosh_fmu`` alone).
+The sources of all three live in ``models/`` beside the package; an installed wheel ships
+a copy of them inside it (``slosh_fmu/fmi/model_sources``, :data:`MODELS`).
 """
 
 from __future__ import annotations
