@@ -268,7 +268,10 @@ def _fmt_peaks(peaks):
 def _markdown(rows, args, sph, forces, table1, table2, theory, none_peak) -> str:
     fmu = Path(args.out) / "SloshTank.fmu"
     lines = ["# Tuned liquid damper: frequency response of the C Structure FMU with SloshTank.fmu", "",
-             "`python benchmarks/tld_sweep.py " + " ".join(args.argv) + "`", "",
+             "Rerun: `python benchmarks/tld_sweep.py --workers 2` (every point); to redo the "
+             "SPH points alone, delete their rows from tld_sweep.csv and run `python "
+             "benchmarks/tld_sweep.py --liquids sph --resume`. This report: `python "
+             "benchmarks/tld_sweep.py " + " ".join(args.argv) + "`.", "",
              f"Structure m = {SYSTEM.mass:g} kg, k = {SYSTEM.stiffness:.1f} N/m (alone: "
              f"{SYSTEM.natural_omega:.4f} rad/s), zeta = {SYSTEM.zeta:g}; tank B "
              f"({SYSTEM.tank_length:g} m x {SYSTEM.fill_depth:g} m, width {SYSTEM.tank_width:g} m): "
