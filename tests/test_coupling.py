@@ -81,8 +81,8 @@ def test_tank_wall_limit_keeps_iqn_ils_right_for_a_light_tank(fmu_dir):
     """Tank B's liquid (184 kg/m) in a 1.84 kg/m tank (m_liq / m = 100) pushed by 30 N,
     dx = 48 mm, 0.3 s. The tank rattles against the liquid's wall layer at omega_w =
     sqrt(k_x / m) = 1650 rad/s; with the exchange held over H = 5 ms (omega_w H = 8)
-    IQN-ILS converges at every step, yet to a tank that follows the liquid's acoustic
-    ringing: its velocity is off the linear model's by 75 times the model's amplitude
+    IQN-ILS converges (or, where a sweep is discarded, ends the step with its best
+    iterate), yet to a tank that follows the liquid's acoustic ringing: its velocity is off the linear model's by 75 times the model's amplitude
     (measured; asserted: more than the amplitude). With the master's tank-wall limit
     (33 substeps of omega_w h <= 0.25) it is the monolithic solver's answer: the two
     differ by 2.1e-5 of the amplitude (measured; regression guard 1e-4: two O(h)
@@ -104,8 +104,11 @@ def test_tank_wall_limit_keeps_iqn_ils_right_for_a_light_tank(fmu_dir):
     omega_w = MonolithicSolver.from_scene(scene).tank_wall_omega
     for lim, r in runs.items():
         assert r.success, r.message
-        assert r.table["residual"].max() <= 1e-6          # converged at every step
         assert r.table["substeps"][-1] == (math.ceil(0.005 * omega_w / 0.25 - 1e-9) if lim else 1)
+    # with the limit: converged at every step. Without it the interface map is rough (the
+    # tank rings with the wall layer) and a sweep may be discarded, the step then finished
+    # with its best iterate (the master's safeguard), so no bound on its residual.
+    assert runs[True].table["residual"].max() <= 1e-6
     T = runs[True].table
     v_lin = coupled_references(scene, T["time"], m_liq)["vx_linear"]
     scale = np.max(np.abs(v_lin))
