@@ -1,11 +1,13 @@
 """How the SPH core's cost grows with the particle count, and real-time factors.
 
-1. Case B geometry (tank 0.96 m x 1.0 m, depth 0.192 m), Wendland C2 at h = 1.3 dx, paper
-   preset, the case-B sway, at spacings giving about 1e3 to 1e5 particles: µs per
+1. Case B geometry (tank 0.96 m x 1.0 m, depth 0.192 m) with the package's default SPH
+   settings, the case-B sway, at spacings giving about 1e3 to 1e6 particles: µs per
    particle-step (one thread, CPU time: the machine is shared) after a short settling
    run, and wall time per simulated second = (time per step) / (stable dt). At fixed
    geometry dt is proportional to dx (acoustic CFL), so with a flat cost per
-   particle-step the time per simulated second grows as N * N^(1/2) = N^1.5.
+   particle-step the time per simulated second grows as N * N^(1/2) = N^1.5. Each point
+   runs in a process of its own, whose peak resident memory gives the memory per
+   particle (the slope of peak memory against N over the largest points).
 2. Real-time factors (wall time / simulated time, default threads) of whole runs through
    the ordinary drivers: case B at dx = 20 mm for 15 s (``paper-b-clean``: the paper's
    own settings blow up at 5.6 s), case A as shipped (``paper-a``, 2 s) and case C
@@ -15,6 +17,7 @@
 
     python benchmarks/scaling.py            # both (about 6 min on 2 cores)
     python benchmarks/scaling.py --quick    # up to 3e4 particles, short real-time runs
+    python benchmarks/scaling.py --no-realtime --max-particles 1000000
     python benchmarks/scaling.py --realtime-only --cases B,B-paper --threads 1 --tag after
 
 Writes ``benchmarks/results/scaling.md``, ``scaling.csv`` and ``scaling.png``
@@ -24,9 +27,12 @@ Writes ``benchmarks/results/scaling.md``, ``scaling.csv`` and ``scaling.png``
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
+import resource
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -51,7 +57,7 @@ AREA = 0.96 * 0.192
 
 def point(n_target: int, repeats: int) -> dict:
     dx = math.sqrt(AREA / n_target)
-    scene = load_scene("paper-b").replace(sph={"dx": dx, "kernel": "wendland-c2", "h_over_dx": 1.3})
+    scene = load_scene("paper-b").replace(sph={"dx": dx})
     motion = SwaySine(amplitude=scene.motion["amplitude"], omega=scene.motion["omega"])
     cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
     s = SPHSolver(cfg, kinematics=motion.kinematics(0.0))
@@ -73,8 +79,19 @@ def point(n_target: int, repeats: int) -> dict:
             s.step(dt, motion.kinematics(s.time + dt))
         samples.append((time.process_time() - c0) / nsteps)
     step = statistics.median(samples)
+    sph = scene.sph
     return {"dx": dx, "n": s.state.n, "dt": dt, "step_s": step, "us_per_particle_step": 1e6 * step / s.state.n,
-            "wall_per_sim_s": step / dt}
+            "wall_per_sim_s": step / dt, "peak_rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+            "settings": f"preset {sph.preset}, scheme {getattr(sph, 'scheme', 'standard')}, "
+                        f"kernel {sph.kernel}, h = {sph.h_over_dx:g} dx"}
+
+
+def point_in_subprocess(n_target: int, repeats: int) -> dict:
+    """:func:`point` in a fresh process (one thread), so that its peak memory is its own."""
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    out = subprocess.run([sys.executable, __file__, "--point", str(n_target), "--repeats", str(repeats)],
+                         check=True, capture_output=True, text=True, env=env).stdout
+    return json.loads(out.strip().splitlines()[-1])
 
 
 #: the real-time cases: label -> (scene, sph overrides, duration, quick duration, driver)
@@ -135,7 +152,7 @@ def plot(points, path: Path) -> None:
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     a.semilogx(n, us, "o-")
     a.set_ylim(0, 1.2 * us.max())
-    a.axhline(0.35, color="grey", ls=":", label="target 0.35 µs (1 thread)")
+    a.axhline(0.25, color="grey", ls=":", label="target 0.25 µs (1 thread)")
     a.set_xlabel("fluid particles N")
     a.set_ylabel("µs per particle-step (1 thread, CPU)")
     a.set_title("cost per particle-step")
@@ -144,7 +161,7 @@ def plot(points, path: Path) -> None:
     b.loglog(n, wps[0] * (n / n[0]) ** 1.5, "--", color="grey", label="∝ N^1.5")
     b.set_xlabel("fluid particles N")
     b.set_ylabel("wall s per simulated s (1 thread)")
-    b.set_title("case B geometry, Wendland C2, h = 1.3 dx")
+    b.set_title("case B geometry, default SPH settings")
     b.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -165,8 +182,16 @@ def main(argv=None) -> int:
                     help="numba threads for the real-time runs (default: all cores)")
     ap.add_argument("--tag", default=None,
                     help="write the real-time table to realtime_TAG.md (and .json) instead of scaling_realtime.md")
+    ap.add_argument("--max-particles", type=int, default=100000,
+                    help="largest particle count of the cost table (default 1e5; 1e6 takes minutes)")
+    ap.add_argument("--point", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--repeats", type=int, default=5, help=argparse.SUPPRESS)
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
+    if args.point:
+        nb.set_num_threads(1)
+        print(json.dumps(point(args.point, args.repeats)))
+        return 0
     cases = tuple(c for c in args.cases.split(",") if c)
     durations = {k: float(v) for k, v in (kv.split("=") for kv in args.durations.split(",") if kv)}
     nb.set_num_threads(1)
@@ -181,14 +206,14 @@ def main(argv=None) -> int:
         name = f"realtime_{args.tag}" if args.tag else "scaling_realtime"
         (args.out / f"{name}.md").write_text("\n".join(L) + "\n")
         if args.tag:
-            import json
             (args.out / f"{name}.json").write_text(json.dumps(rt, indent=1) + "\n")
         print("\n".join(L))
         return 0
-    targets = (1000, 3000, 10000, 30000) if args.quick else (1000, 3000, 10000, 30000, 100000)
+    ladder = (1000, 3000, 10000, 30000, 100000, 300000, 1000000)
+    targets = [n for n in ladder if n <= (30000 if args.quick else args.max_particles)]
     points = []
     for nt in targets:
-        p = point(nt, 3 if args.quick else 5)
+        p = point_in_subprocess(nt, 3 if args.quick else 5)
         points.append(p)
         print(f"N = {p['n']}: {p['us_per_particle_step']:.3f} us/p-step, dt = {p['dt']:.2e} s, "
               f"{p['wall_per_sim_s']:.1f} s per simulated s", flush=True)
@@ -196,10 +221,10 @@ def main(argv=None) -> int:
     rt = [] if args.no_realtime else realtime(args.quick, cases, durations)
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "scaling.csv", "w") as f:
-        f.write("dx,particles,dt,step_s,us_per_particle_step,wall_per_simulated_s\n")
+        f.write("dx,particles,dt,step_s,us_per_particle_step,wall_per_simulated_s,peak_rss_kb\n")
         for p in points:
             f.write(f"{p['dx']:.6g},{p['n']},{p['dt']:.6g},{p['step_s']:.6g},{p['us_per_particle_step']:.6g},"
-                    f"{p['wall_per_sim_s']:.6g}\n")
+                    f"{p['wall_per_sim_s']:.6g},{p['peak_rss_kb']}\n")
     plot(points, args.out / "scaling.png")
     n0, n1 = points[0], points[-1]
     slope = math.log(n1["wall_per_sim_s"] / n0["wall_per_sim_s"]) / math.log(n1["n"] / n0["n"])
@@ -207,13 +232,20 @@ def main(argv=None) -> int:
          f"`python benchmarks/scaling.py {' '.join(argv)}`".replace(" `", "`"), "",
          f"{os.cpu_count()} cores, possibly shared with other work (hence CPU time for one "
          "thread).", "",
-         "Case B geometry, Wendland C2, h = 1.3 dx, paper preset, one thread (CPU time); "
-         "wall per simulated second = time per step / stable dt.", "",
-         "| particles | dx (mm) | dt (s) | µs / particle-step | wall s per simulated s |",
-         "|---|---|---|---|---|"]
+         f"Case B geometry, the default SPH settings ({points[0]['settings']}), one thread "
+         "(CPU time); wall per simulated second = time per step / stable dt; peak memory of "
+         "the process that measured the point.", "",
+         "| particles | dx (mm) | dt (s) | µs / particle-step | wall s per simulated s | peak memory (MB) |",
+         "|---|---|---|---|---|---|"]
     for p in points:
         L.append(f"| {p['n']} | {1e3 * p['dx']:.2f} | {p['dt']:.2e} | {p['us_per_particle_step']:.3f} | "
-                 f"{p['wall_per_sim_s']:.2f} |")
+                 f"{p['wall_per_sim_s']:.2f} | {p['peak_rss_kb'] / 1024:.0f} |")
+    big = [p for p in points if p["n"] >= 0.3 * points[-1]["n"]] if len(points) > 2 else points
+    if len(big) >= 2:
+        per = ((big[-1]["peak_rss_kb"] - big[0]["peak_rss_kb"]) * 1024 / (big[-1]["n"] - big[0]["n"])
+               if big[-1]["n"] > big[0]["n"] else float("nan"))
+        L += ["", f"Memory per particle (slope of peak memory from {big[0]['n']} to {big[-1]['n']} "
+              f"particles): {per:.0f} bytes."]
     L += ["", f"Fitted growth of wall time per simulated second from {n0['n']} to {n1['n']} "
           f"particles: N^{slope:.2f} (expected N^1.5 at a flat cost per particle-step).", "",
           "![scaling](scaling.png)", ""]
