@@ -26,6 +26,24 @@ Per fluid particle a, with neighbours b (fluid or ghost), grad = grad_a W_ab:
 - strain rate, eq. 7 (first pass, only when mu > 0): the velocity gradient
   G_ab = sum (m_b/rho_b) (v_b - v_a)_b d_a W, from which eps = G + G^T - I tr G (2D
   traceless part, SPEC §2).
+
+The schemes of :mod:`slosh_fmu.schemes` add (each only when switched on, the rest of the
+sums unchanged):
+
+- the hydrostatic part of the density difference from the apparent gravity
+  b = g' - a_e of the tank frame (SPEC §3) at the pair's midpoint: drho_H = rho0 (b . r_ab)
+  / c0^2; a ghost enters the density diffusion with its diffusion density (its parent's
+  density continued hydrostatically through the wall, see :func:`scheme_slots`);
+- ``delta-sph``: drho_H replaced by (<grad rho>_a + <grad rho>_b) . r_ab / 2 with the
+  renormalised density gradients of :mod:`slosh_fmu.renormal` (Antuono et al. 2010);
+- ``riemann`` (Zhang, Hu & Adams 2017): the pressure term 2 P* / (rho_a rho_b) with
+  P* = (p_a + p_b)/2 + beta rho0 c0 du / 2, du = -v_ab . r_ab / r_ab (approach speed),
+  beta = min(eta max(du, 0) / c0, 1); continuity += rho_a V_b (dp_ab - rho0 b . r_ab)
+  / (rho0 c0) r_ab F (the dissipative part of U*, F = dW/dr / r);
+- the laplacian viscous term (Morris et al. 1997): f_a += m_b 2 mu r_ab^2 F v_ab /
+  (rho_a rho_b (r_ab^2 + 0.01 h^2));
+- with particle shifting, two more rate columns: Sun et al. (2017)'s shifting sum with
+  the free-surface treatment (:func:`slosh_fmu.renormal.renorm_finish`).
 """
 
 from __future__ import annotations
@@ -40,6 +58,7 @@ import numpy as np
 from .boundaries import count_ghosts, ghost_velocity_gradient, make_ghosts
 from .kernels import dwdr, w_and_dwdr, w_and_f
 from .neighbours import build_cells, cell_of
+from .renormal import NACC, ghost_gradients, renorm_finish, renorm_gather, renorm_sym, renorm_sym_serial
 from .wall_field import add_wall_field
 
 
@@ -52,7 +71,11 @@ class PairParams(NamedTuple):
     kernel: kernel id; h: smoothing length; rs: support radius; c0, rho0: equation of
     state; mu: dynamic viscosity (Pa s); alpha: artificial viscosity coefficient; delta:
     density-diffusion coefficient; gxb, gyb: gravity in body components; grid: the cell
-    grid's xmin, ymin, cell, ncx, ncy.
+    grid's xmin, ymin, cell, ncx, ncy. The scheme (:mod:`slosh_fmu.schemes`):
+    diffusion (DIFFUSION_*), riemann (1: on), eta (the Riemann limiter), viscous
+    (VISCOUS_*), shift_w0 (W(dx) of the shifting weight; 0: no shifting); the frame's
+    transport acceleration for the apparent gravity b = g' - a_e: acx, acy (A^T a_C),
+    omega, alpha_f (rad/s, rad/s^2) about C = (cmx, cmy) in tank coordinates.
     """
 
     kernel: int
@@ -70,11 +93,47 @@ class PairParams(NamedTuple):
     cell: float
     ncx: int
     ncy: int
+    diffusion: int = 0
+    riemann: int = 0
+    eta: float = 3.0
+    viscous: int = 0
+    shift_w0: float = 0.0
+    acx: float = 0.0
+    acy: float = 0.0
+    omega: float = 0.0
+    alpha_f: float = 0.0
+    cmx: float = 0.0
+    cmy: float = 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _core(pp):
+    """The first 15 pair parameters (those of SPEC §2's terms) as a tuple."""
+    return (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], pp[8], pp[9], pp[10], pp[11],
+            pp[12], pp[13], pp[14])
+
+
+@nb.njit(cache=True, inline="always")
+def _frame(pp):
+    """(b0x, b0y, omega, alpha, cmx, cmy, rot): the apparent gravity's uniform part
+    g' - A^T a_C and the rotation terms of a_e (rot: omega or alpha nonzero)."""
+    om = pp[22]
+    al = pp[23]
+    return pp[8] - pp[20], pp[9] - pp[21], om, al, pp[24], pp[25], om != 0.0 or al != 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _apparent(b0x, b0y, om, al, cmx, cmy, xm, ym):
+    """b = g' - a_e at tank point (xm, ym): a_e = A^T a_C + alpha k x r' - omega^2 r'."""
+    rx = xm - cmx
+    ry = ym - cmy
+    w2 = om * om
+    return b0x + al * ry + w2 * rx, b0y - al * rx + w2 * ry
 
 
 def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
     """First pass (eq. 7): velocity gradient G (n, 4) = (Gxx, Gxy, Gyx, Gyy) per fluid slot."""
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     n = xs.shape[0]
     inv = 1.0 / cell
     rs2 = rs * rs
@@ -111,7 +170,7 @@ def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
         out[i, 3] = gyy
 
 
-def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, clip):
+def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, clip, xt):
     # p / rho^2 of every slot once, not once per pair
     prho2 = np.empty(xs.shape[0])
     for k in range(xs.shape[0]):
@@ -122,13 +181,21 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
     ``fx, fy``: interaction acceleration (body components, gravity and frame terms not
     included); ``wall_f``: force of the ghosts on the particle (N/m); ``eps``: (n, 3)
     strain rate (xx, xy, yy), read only when pp.mu > 0; ``clip``: fluid-ghost pairs with
-    both pressures clamped at 0 (no suction at the walls; not with the wall field).
+    both pressures clamped at 0 (no suction at the walls; not with the wall field);
+    ``xt``: the scheme's slot arrays (diffusion densities, Riemann pressures, density
+    gradients) of :func:`scheme_slots`.
     """
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
+    renorm = pp[15] == 1
+    use_riemann = pp[16] != 0
+    eta = pp[17]
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    rhod, pd, grd = xt
     n = xs.shape[0]
     inv = 1.0 / cell
     rs2 = rs * rs
-    viscous = mu > 0.0
+    viscous = mu > 0.0 and pp[18] == 0
+    laplacian = mu > 0.0 and pp[18] == 1
     use_av = alpha > 0.0
     use_delta = delta > 0.0
     dcoef = 2.0 * delta * h * c0
@@ -176,11 +243,17 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
                     dvx = vxi - vxs[j]
                     dvy = vyi - vys[j]
                     is_g = ghost[j]
-                    if is_g:
+                    vr = dvx * rx + dvy * ry
+                    if use_riemann:
+                        pj = max(ps[j], 0.0) if (clip and is_g) else ps[j]
+                        pterm = ((pi_pos if is_g else pi_) + pj) / (rhoi * rhoj)
+                        if vr < 0.0:
+                            du = -vr / r
+                            pterm += rho0 * c0 * min(eta * du / c0, 1.0) * du / (rhoi * rhoj)
+                    elif is_g:
                         pterm = pi_pos * inv_rhoi2 + (max(prho2[j], 0.0) if clip else prho2[j])
                     else:
                         pterm = pi_ * inv_rhoi2 + prho2[j]
-                    vr = dvx * rx + dvy * ry
                     if use_av and vr < 0.0:
                         mu_ab = h * vr / (r2 + 0.01 * h * h)
                         pterm -= alpha * c0 * mu_ab / (0.5 * (rhoi + rhoj))
@@ -193,6 +266,10 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
                         tyy = eyyi + eps[j, 2] * inv_rhoj2
                         ax += mj * (txx * gx + txy * gy)
                         ay += mj * (txy * gx + tyy * gy)
+                    if laplacian:
+                        kv = 2.0 * mu * (rx * gx + ry * gy) / ((r2 + 0.01 * h * h) * rhoi * rhoj)
+                        ax += mj * kv * dvx
+                        ay += mj * kv * dvy
                     fx += ax
                     fy += ay
                     if is_g:
@@ -200,9 +277,21 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
                         wfy += ay
                     drho += mj * (dvx * gx + dvy * gy)
                     vj = mj / rhoj
+                    if rot:
+                        bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
+                                           0.5 * (yi + ys[j]))
+                    else:
+                        bx = b0x
+                        by = b0y
                     if use_delta:
-                        drho_h = hydro * (gxb * rx + gyb * ry)
-                        drho += dcoef * vj * (rhoi - rhoj - drho_h) * (rx * gx + ry * gy) / r2
+                        if renorm:
+                            drho_h = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                        else:
+                            drho_h = hydro * (bx * rx + by * ry)
+                        drho += dcoef * vj * (rhod[i] - rhod[j] - drho_h) * (rx * gx + ry * gy) / r2
+                    if use_riemann:
+                        dp = pd[i] - pd[j] - rho0 * (bx * rx + by * ry)
+                        drho += vj * rhoi * dp * (rx * gx + ry * gy) / (r * rho0 * c0)
                     wij = wv * vj
                     xsx -= wij * dvx
                     xsy -= wij * dvy
@@ -262,7 +351,7 @@ def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, noslip, pp):
     every slot's position, velocity, density, pressure and mass gathered in cell order.
     Returns (n_ghost, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode):
     slot k holds particle order[k] (ghost order[k] - n when order[k] >= n)."""
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     n = x.shape[0]
     p = np.empty(n)
     tait_pressures(rho, rho0, c0, p)
@@ -338,19 +427,27 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     """The reference path of :func:`evaluate` (the gather loops, every pair visited from
     both sides): same arguments, same results to round-off. The liquid's right-hand side
     at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
-    (n, 7) array (see :func:`interactions`), and the number of ghosts made.
+    (n, 7) array (see :func:`interactions`; (n, 9) with shifting), and the number of
+    ghosts made.
 
     Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
-    together; data gathered in cell order; the strain-rate pass if mu > 0; the
-    interaction pass (threaded if ``parallel``); rates scattered back.
+    together; data gathered in cell order; the scheme's renormalisation pass if any; the
+    strain-rate pass if mu > 0; the interaction pass (threaded if ``parallel``); rates
+    scattered back.
     """
     mu = pp[5]
     n = x.shape[0]
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
         x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
     nt = n + ng
+    vol = np.empty(nt)
+    for k in range(nt):
+        vol[k] = ms[k] / rhos[k]
+    rhod, pd, grd, shift = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost,
+                                            gparent, gcode, start, pp, wall_table is not None,
+                                            np.zeros(1, np.int64), False, True)
     eps = np.zeros((nt, 3))
-    if mu > 0.0:
+    if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
         if parallel:
             velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
@@ -363,16 +460,22 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
             eps[k, 1] = gk[1] + gk[2]
             eps[k, 2] = gk[3] - gk[0]
     out_s = np.zeros((nt, 7))
+    xt = (rhod, pd, grd)
     if parallel:
-        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s, wall_table is None)
+        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s, wall_table is None,
+                     xt)
     else:
         interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s,
-                            wall_table is None)
-    out = np.empty((n, 7))
+                            wall_table is None, xt)
+    shift_on = pp[19] > 0.0
+    out = np.empty((n, 9 if shift_on else 7))
     for k in range(nt):
         o = order[k]
         if o < n:
-            out[o, :] = out_s[k, :]
+            out[o, :7] = out_s[k, :]
+            if shift_on:
+                out[o, 7] = shift[k, 0]
+                out[o, 8] = shift[k, 1]
     if wall_table is not None:
         add_wall_field(x, y, m, length, height, pp[8], pp[9], pp[1], pp[2], wall_table, out)
     return out, ng
@@ -390,6 +493,94 @@ def _ghost_params(pp, wall_table):
         gyb = 0.0 * gyb
     return (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, pp[10], pp[11],
             pp[12], pp[13], pp[14])
+
+
+@nb.njit(cache=True)
+def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
+    """The scheme's slot arrays (rhod, pd, hb): every slot's diffusion density and, for
+    the ``riemann`` scheme, its pressure for the dissipative flux, and each ghost's
+    hydrostatic density gradient (nt, 2) (for :func:`slosh_fmu.renormal.ghost_gradients`).
+
+    A fluid slot's are its own density and pressure. A ghost (image of particle k, tank
+    point r_g) is compared through its parent continued hydrostatically with the apparent
+    gravity b = g' - a_e at the midpoint of r_g and r_k: rho_k + rho0 b.(r_g - r_k) / c0^2
+    and p_k + rho0 b.(r_g - r_k), so that a liquid in hydrostatic equilibrium has no
+    diffusive flux through the walls. The ``standard`` density diffusion keeps the
+    ghost's own density there, plus rho0 (b - g_ghost).(r_g - r_k) / c0^2 with g_ghost
+    the gravity the ghost's pressure was made with (SPEC §4: g'; the wall field's plain
+    mirror: 0): the same sums as SPEC §4's ghosts in a tank at rest."""
+    c0 = pp[3]
+    rho0 = pp[4]
+    hydro = rho0 / (c0 * c0)
+    exact = pp[15] == 1 or pp[16] != 0
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    ggx = 0.0 if field else pp[8]
+    ggy = 0.0 if field else pp[9]
+    b_tait = rho0 * c0 * c0 / 7.0
+    nt = xs.shape[0]
+    rhod = np.empty(nt)
+    pd = np.empty(nt)
+    hb = np.zeros((nt, 2))
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            rhod[k] = rhos[k]
+            r = rhos[k] / rho0
+            r2 = r * r
+            pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0)
+            continue
+        par = gparent[o - n]
+        dx = xs[k] - x[par]
+        dy = ys[k] - y[par]
+        if rot:
+            bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xs[k] + x[par]),
+                               0.5 * (ys[k] + y[par]))
+        else:
+            bx = b0x
+            by = b0y
+        hb[k, 0] = hydro * bx
+        hb[k, 1] = hydro * by
+        rk = rho[par]
+        if exact:
+            rhod[k] = rk + hydro * (bx * dx + by * dy)
+        else:
+            rhod[k] = rhos[k] + hydro * ((bx - ggx) * dx + (by - ggy) * dy)
+        r = rk / rho0
+        r2 = r * r
+        pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0) + rho0 * (bx * dx + by * dy)
+    return rhod, pd, hb
+
+
+@nb.njit(cache=True)
+def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
+                     field, bounds, parallel, gather):
+    """The scheme's per-slot arrays for the pair pass: (rhod, pd, grd) and the shifting
+    sums (nt, 2) (zeros unless the scheme shifts). grd: renormalised density gradients
+    (fluid slots from :mod:`slosh_fmu.renormal`'s pass, ghosts from their parents), only
+    for the ``delta-sph`` diffusion or shifting; else a (1, 2) placeholder. ``gather``:
+    the pass by the reference gather loop."""
+    rhod, pd, hb = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
+    nt = xs.shape[0]
+    shift_on = pp[19] > 0.0
+    renorm = (pp[7] > 0.0 and pp[15] == 1) or shift_on
+    if not renorm:
+        return rhod, pd, np.zeros((1, 2)), np.zeros((1, 2))
+    acc = np.zeros((nt, NACC))
+    inv_w0 = 1.0 / pp[19] if shift_on else 0.0
+    if gather:
+        renorm_gather(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[10], pp[11],
+                      pp[12], pp[13], pp[14], inv_w0, acc)
+    elif parallel:
+        renorm_sym(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14], inv_w0,
+                   bounds, acc)
+    else:
+        renorm_sym_serial(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14],
+                          inv_w0, bounds, acc)
+    grd = np.zeros((nt, 2))
+    shift = np.zeros((nt, 2))
+    renorm_finish(acc, ghost, shift_on, grd, shift)
+    ghost_gradients(order, n, grd, gparent, gcode, hb[:, 0], hb[:, 1], grd)
+    return rhod, pd, grd, shift
 
 
 # ------------------------------------------------------------------ symmetric pair loops
@@ -485,20 +676,31 @@ def _gradient_block(xa, xb, xs, ys, vxs, vys, vol, ghost, start, kernel, h, rs2,
 
 @nb.njit(cache=True)
 def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
-                       pp, out):
+                       pp, xt, out):
     """Symmetric interaction pass over the cells of columns [xa, xb): adds the rates
     (fx, fy, drho, xsph_x, xsph_y, wall_fx / m, wall_fy / m) of every pair to both
     sides. ``pr``/``prc``: p/rho^2 and its copy clamped at 0 (fluid-ghost pairs);
-    ``vol`` = m/rho; ``emu`` (n, 3): mu eps/rho^2 per slot (read only when mu > 0)."""
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    ``vol`` = m/rho; ``emu`` (n, 3): mu eps/rho^2 per slot (read only when mu > 0 with
+    the strain-rate term); ``xt``: the scheme's slot arrays (rhod, pd, p, p clamped,
+    grd) of :func:`scheme_gradients` (read only by the terms switched on)."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
+    renorm = pp[15] == 1
+    use_riemann = pp[16] != 0
+    eta_c = pp[17] / c0
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    rhod, pd, psl, psc, grd = xt
     rs2 = rs * rs
-    viscous = mu > 0.0
+    viscous = mu > 0.0 and pp[18] == 0
+    laplacian = mu > 0.0 and pp[18] == 1
+    mu2 = 2.0 * mu
     use_av = alpha > 0.0
     use_delta = delta > 0.0
     dcoef = 2.0 * delta * h * c0
     hydro = rho0 / (c0 * c0)
-    hgx = hydro * gxb
-    hgy = hydro * gyb
+    hgx = hydro * b0x
+    hgy = hydro * b0y
+    rc = rho0 * c0
+    inv_rc = 1.0 / rc
     av_c = alpha * c0 * h
     eps_h2 = 0.01 * h * h
     # Unsigned slot indices: numba then drops the negative-index wraparound of every
@@ -579,11 +781,20 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
                     dvx = vxi - vxs[j]
                     dvy = vyi - vys[j]
                     mix = gi or gj
-                    if mix:
+                    vr = dvx * rx + dvy * ry
+                    if use_riemann:
+                        rr = rhoi * rhos[j]
+                        if mix:
+                            pt = (psc[i] + psc[j]) / rr
+                        else:
+                            pt = (psl[i] + psl[j]) / rr
+                        if vr < 0.0:
+                            du = -vr / math.sqrt(r2)
+                            pt += rc * min(eta_c * du, 1.0) * du / rr
+                    elif mix:
                         pt = prci + prc[j]
                     else:
                         pt = pri + pr[j]
-                    vr = dvx * rx + dvy * ry
                     if use_av and vr < 0.0:
                         pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
                     # the pair's force per unit m_b on a (and per unit m_a on b, negated)
@@ -595,16 +806,37 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
                         tyy = eyyi + emu[j, 2]
                         px += txx * gx + txy * gy
                         py += txy * gx + tyy * gy
+                    if laplacian:
+                        kv = mu2 * r2 * f / ((r2 + eps_h2) * rhoi * rhos[j])
+                        px += kv * dvx
+                        py += kv * dvy
                     dr = dvx * gx + dvy * gy
                     dd = 0.0
-                    if use_delta:
-                        dd = dcoef * (rhoi - rhos[j] - (hgx * rx + hgy * ry)) * f
+                    ddr = 0.0
+                    if use_delta or use_riemann:
+                        if rot:
+                            bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
+                                               0.5 * (yi + ys[j]))
+                            hdr = hydro * (bx * rx + by * ry)
+                        else:
+                            hdr = hgx * rx + hgy * ry
+                        if use_delta:
+                            if renorm:
+                                hdr_d = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                            else:
+                                hdr_d = hdr
+                            dd = dcoef * (rhod[i] - rhod[j] - hdr_d) * f
+                        if use_riemann:
+                            # (p_a - p_b - rho0 b . r_ab) / (rho0 c0) dW/dr, dW/dr = r F
+                            ddr = (pd[i] - pd[j] - hdr * c0 * c0) * inv_rc * f * math.sqrt(r2)
                     if not gi:
                         mj = ms[j]
                         vj = vol[j]
                         fx += mj * px
                         fy += mj * py
                         drho += mj * dr + vj * dd
+                        if use_riemann:
+                            drho += vj * rhoi * ddr
                         wj = wv * vj
                         xsx -= wj * dvx
                         xsy -= wj * dvy
@@ -615,6 +847,8 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
                         out[j, 0] -= mi * px
                         out[j, 1] -= mi * py
                         out[j, 2] += mi * dr - voli * dd
+                        if use_riemann:
+                            out[j, 2] -= voli * rhos[j] * ddr
                         wi = wv * voli
                         out[j, 3] += wi * dvx
                         out[j, 4] += wi * dvy
@@ -663,7 +897,7 @@ def column_blocks(start, ncx, ncy, nblocks):
 
 
 def _gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, out):
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     nblk = bounds.shape[0] - 1
     for colour in range(2):
         for b in nb.prange(nblk // 2):
@@ -673,13 +907,13 @@ def _gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, out):
 
 
 def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
-                      bounds, out):
+                      bounds, xt, out):
     nblk = bounds.shape[0] - 1
     for colour in range(2):
         for b in nb.prange(nblk // 2):
             k = 2 * b + colour
             _interaction_block(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc, vol,
-                               ms, ghost, emu, start, pp, out)
+                               ms, ghost, emu, start, pp, xt, out)
 
 
 #: column blocks of the threaded symmetric loops (half of them run at once)
@@ -694,17 +928,19 @@ interactions_sym_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym))
 def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
     """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
     particle, in input order, as an (n, 7) array (fx, fy, drho, xsph_x, xsph_y, wall_fx,
-    wall_fy; see :func:`interactions`), and the number of ghosts made.
+    wall_fy; see :func:`interactions`), (n, 9) with the shifting sums of the ``delta-plus``
+    scheme in columns 7, 8, and the number of ghosts made.
 
     Steps: Tait pressures (eq. 12); mirror ghosts (SPEC §4; the lid's only near the lid);
     one cell sort of fluid and ghosts; data gathered in cell order with p/rho^2 and m/rho
-    once per slot; the symmetric strain-rate pass if mu > 0 (eq. 7); the symmetric
-    interaction pass (eqs. 5, 6, 11; threaded by coloured column blocks if ``parallel``);
-    rates scattered back. :func:`evaluate_gather` is the reference path. With a
-    ``wall_table`` (:func:`slosh_fmu.wall_field.field_table`) the ghosts are plain mirrors
-    and the wall field (F1) of :mod:`slosh_fmu.wall_field` is added instead.
+    once per slot; the scheme's slot arrays and renormalisation pass
+    (:func:`scheme_gradients`); the symmetric strain-rate pass if mu > 0 (eq. 7); the
+    symmetric interaction pass (eqs. 5, 6, 11; threaded by coloured column blocks if
+    ``parallel``); rates scattered back. :func:`evaluate_gather` is the reference path.
+    With a ``wall_table`` (:func:`slosh_fmu.wall_field.field_table`) the ghosts are plain
+    mirrors and the wall field (F1) of :mod:`slosh_fmu.wall_field` is added instead.
     """
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     n = x.shape[0]
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
         x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
@@ -723,8 +959,25 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
         bounds = column_blocks(start, ncx, ncy, SYM_BLOCKS)
     else:
         bounds = np.array([0, ncx, ncx], np.int64)  # one block (the second is empty)
-    emu = np.zeros((nt if mu > 0.0 else 1, 3))
-    if mu > 0.0:
+    use_riemann = pp[16] != 0
+    shift_on = pp[19] > 0.0
+    if delta > 0.0 or use_riemann or shift_on:
+        rhod, pd, grd, shift = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost,
+                                                gparent, gcode, start, pp, wall_table is not None,
+                                                bounds, parallel, False)
+    else:
+        rhod = rhos
+        pd = ps
+        grd = np.zeros((1, 2))
+        shift = np.zeros((1, 2))
+    if use_riemann:
+        psc = np.empty(nt)
+        for k in range(nt):
+            psc[k] = max(ps[k], 0.0) if wall_table is None else ps[k]
+    else:
+        psc = ps
+    emu = np.zeros((nt if (mu > 0.0 and pp[18] == 0) else 1, 3))
+    if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
         if parallel:
             gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
@@ -738,13 +991,14 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
             emu[k, 1] = f * (gk[1] + gk[2])
             emu[k, 2] = f * (gk[3] - gk[0])
     out_s = np.zeros((nt, 7))
+    xt = (rhod, pd, ps, psc, grd)
     if parallel:
         interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
-                         bounds, out_s)
+                         bounds, xt, out_s)
     else:
         interactions_sym_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
-                                pp, bounds, out_s)
-    out = np.empty((n, 7))
+                                pp, bounds, xt, out_s)
+    out = np.empty((n, 9 if shift_on else 7))
     for k in range(nt):
         o = order[k]
         if o < n:
@@ -752,6 +1006,9 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
                 out[o, c] = out_s[k, c]
             out[o, 5] = ms[k] * out_s[k, 5]
             out[o, 6] = ms[k] * out_s[k, 6]
+            if shift_on:
+                out[o, 7] = shift[k, 0]
+                out[o, 8] = shift[k, 1]
     if wall_table is not None:
         add_wall_field(x, y, m, length, height, gxb, gyb, h, rs, wall_table, out)
     return out, ng

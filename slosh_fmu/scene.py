@@ -18,7 +18,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import kernels
+from . import kernels, schemes
 from .eos import auto_sound_speed
 from .errors import ParameterError, check_choice, check_finite, check_positive, check_range
 
@@ -90,7 +90,12 @@ class SPHSettings:
     ``h_over_dx``; ``sound_speed`` c0 (m/s, 0 = automatic, SPEC §2); ``dt`` fixed time step
     (s, 0 = adaptive from ``cfl`` and ``force_factor``); ``xsph`` the factor of eq. 11;
     ``artificial_viscosity`` Monaghan's alpha; ``delta_sph`` the density-diffusion delta;
-    ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
+    ``scheme`` the pair terms by name (:data:`slosh_fmu.schemes.SCHEMES`: ``standard``,
+    ``delta-sph``, ``delta-plus``, ``riemann``; docs/liquid.md); ``riemann_limiter`` the
+    eta of the ``riemann`` scheme's dissipation limiter; ``shifting`` the factor of the
+    ``delta-plus`` scheme's particle shifting (1: Sun et al. 2017); ``viscous_term`` the
+    operator of the liquid's viscosity (``strain-rate``: eqs. 6-7; ``laplacian``: Morris
+    et al. 1997); ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
     pressure: ``ghost`` (SPEC §4's hydrostatic mirror ghosts) or ``field`` (plain mirror
     ghosts plus the conservative wall field of :mod:`slosh_fmu.wall_field`, which closes
     the inviscid energy budget); ``density_error_limit`` the blow-up check on
@@ -111,6 +116,10 @@ class SPHSettings:
     wall: str = "free-slip"
     density_error_limit: float = 0.2
     wall_pressure: str = "ghost"
+    scheme: str = "standard"
+    riemann_limiter: float = 3.0
+    shifting: float = 1.0
+    viscous_term: str = "strain-rate"
 
     def __post_init__(self):
         check_positive("sph.dx", self.dx)
@@ -127,6 +136,10 @@ class SPHSettings:
         check_choice("sph.wall", self.wall, WALLS)
         check_choice("sph.wall_pressure", self.wall_pressure, WALL_PRESSURES)
         check_range("sph.density_error_limit", self.density_error_limit, 0.0, 1.0, lo_open=True)
+        schemes.scheme_info(self.scheme)
+        check_range("sph.riemann_limiter", self.riemann_limiter, 0.0, 1e3)
+        check_range("sph.shifting", self.shifting, 0.0, 10.0)
+        schemes.viscous_kind(self.viscous_term)
 
     @classmethod
     def from_dict(cls, d: dict) -> "SPHSettings":
@@ -301,6 +314,14 @@ class SPHConfig:
     noslip: bool
     density_error_limit: float
     wall_pressure: str = "ghost"
+    scheme: str = "standard"
+    riemann_limiter: float = 3.0
+    shifting: float = 1.0
+    viscous_term: str = "strain-rate"
+
+    @property
+    def scheme_info(self) -> schemes.Scheme:
+        return schemes.scheme_info(self.scheme)
 
     @property
     def dx_x(self) -> float:
@@ -335,7 +356,8 @@ def sph_config(tank: Tank, liquid: Liquid, sph: SPHSettings, max_accel: float = 
         cfl=sph.cfl, force_factor=sph.force_factor, xsph=sph.xsph,
         artificial_viscosity=sph.artificial_viscosity, delta_sph=sph.delta_sph,
         noslip=sph.wall == "no-slip", density_error_limit=sph.density_error_limit,
-        wall_pressure=sph.wall_pressure)
+        wall_pressure=sph.wall_pressure, scheme=sph.scheme, riemann_limiter=sph.riemann_limiter,
+        shifting=sph.shifting, viscous_term=sph.viscous_term)
 
 
 def natural_frequency_1(length: float, depth: float, gravity: float) -> float:

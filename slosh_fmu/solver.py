@@ -37,8 +37,10 @@ from .frame import (Kinematics, absolute_acceleration_sums, frame_terms, relativ
                     to_body, to_body_jit, to_inertial)
 from .motion import motion_kinematics
 from .boundaries import wall_guard
+from .kernels import w as kernel_w
 from .neighbours import build_cells, grid_for_tank
 from .scene import SPHConfig
+from .schemes import SHIFT_CAP, SHIFT_FACTOR, viscous_kind
 from .wall_field import field_table, wall_field_acceleration, wall_field_energy, wall_field_torque
 
 #: default :attr:`SPHSolver.resort_interval` (steps)
@@ -108,15 +110,20 @@ def hydrostatic_lattice(cfg: SPHConfig) -> ParticleState:
 
 @nb.njit(cache=True)
 def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy,
-                       margin):
-    """Half kick (v, rho), drift with XSPH (eq. 11), the wall guard on the half-step
-    velocity, then the predicted v*, rho* at t + dt. Returns (vxh, vyh, rhoh, vxp, vyp,
-    rhop, n_guard, jx, jy, jm)."""
+                       margin, shift):
+    """Half kick (v, rho), drift with XSPH (eq. 11) and, if ``shift = (c, cap)`` has
+    c > 0, the particle shifting dr = -c U_max dt S of the ``delta-plus`` scheme (S in
+    rate columns 7, 8; |dr| <= cap), the wall guard on the half-step velocity, then the
+    predicted v*, rho* at t + dt. Returns (vxh, vyh, rhoh, vxp, vyp, rhop, n_guard, jx,
+    jy, jm)."""
     n = x.shape[0]
     h = 0.5 * dt
     vxh = np.empty(n)
     vyh = np.empty(n)
     rhoh = np.empty(n)
+    sc = 0.0
+    if shift[0] > 0.0 and rates.shape[1] > 8:
+        sc = shift[0] * math.sqrt(_max_sq(vx, vy)) * dt
     for i in range(n):
         a = vx[i] + h * ax[i]
         b = vy[i] + h * ay[i]
@@ -125,6 +132,16 @@ def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, he
         rhoh[i] = rho[i] + h * rates[i, 2]
         x[i] += dt * (a + xsph * rates[i, 3])
         y[i] += dt * (b + xsph * rates[i, 4])
+        if sc > 0.0:
+            sx = -sc * rates[i, 7]
+            sy = -sc * rates[i, 8]
+            s2 = sx * sx + sy * sy
+            if s2 > shift[1] * shift[1]:
+                f = shift[1] / math.sqrt(s2)
+                sx *= f
+                sy *= f
+            x[i] += sx
+            y[i] += sy
     n_g, jx, jy, jm = wall_guard(x, y, vxh, vyh, m, length, height, cmx, cmy, margin)
     vxp = np.empty(n)
     vyp = np.empty(n)
@@ -280,7 +297,7 @@ def _make_advance_kernel(linked_digest: str):
     def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_target,
                         step_count, resort, mkind, mpar, pp, parallel, length, height, noslip,
                         cmx, cmy, margin, xsph, gravity, dt_fixed, cfl, h, c0, force_factor,
-                        mu, rho0, rho_limit, dt_floor):
+                        mu, rho0, rho_limit, dt_floor, shift):
         """The multi-step path of :meth:`SPHSolver.advance_prescribed`: whole steps under
         the built-in motion ``(mkind, mpar)`` (:func:`~slosh_fmu.motion.motion_kinematics`)
         until ``t_target`` or a failed health check, in one compiled loop. Each step is the
@@ -292,7 +309,9 @@ def _make_advance_kernel(linked_digest: str):
 
         Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step
         count, steps taken, guard reflections summed, the last step's (dt, n_ghost,
-        n_guard, jx, jy, jm) and whether the last step passed the health checks."""
+        n_guard, jx, jy, jm) and whether the last step passed the health checks. The
+        scheme's apparent gravity takes the frame's transport acceleration of the step
+        before (as :meth:`SPHSolver.kick_drift` does), starting from ``pp``'s."""
         key = linked_digest  # noqa: F841  (the closure cell in the cache key)
         xmin = pp[10]
         ymin = pp[11]
@@ -309,6 +328,10 @@ def _make_advance_kernel(linked_digest: str):
         jm = 0.0
         healthy = True
         dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
+        lacx = pp[20]
+        lacy = pp[21]
+        lom = pp[22]
+        lal = pp[23]
         while time < t_target - 1e-12:
             remaining = t_target - time
             dt = _step_towards_jit(dt_next, remaining)
@@ -316,7 +339,8 @@ def _make_advance_kernel(linked_digest: str):
             kx, ky, kphi, kvx, kvy, kom, kax, kay, kal = motion_kinematics(mkind, mpar, t_next)
             # first half (SPHSolver.kick_drift)
             vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
-                x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin)
+                x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin,
+                shift)
             guard_total += n_g
             if resort > 0 and step_count % resort == 0:
                 order, same = cell_order(x, y, xmin, ymin, cell, ncx, ncy)
@@ -332,7 +356,8 @@ def _make_advance_kernel(linked_digest: str):
                     rhop = rhop[order]
             gxb, gyb = to_body_jit(kphi, 0.0, -gravity)
             ppn = (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, xmin, ymin,
-                   cell, ncx, ncy)
+                   cell, ncx, ncy, pp[15], pp[16], pp[17], pp[18], pp[19], lacx, lacy, lom, lal,
+                   pp[24], pp[25])
             rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
                                       parallel)
             evx = vxp
@@ -343,6 +368,10 @@ def _make_advance_kernel(linked_digest: str):
             relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
                                              kom, kal, ax, ay)
             vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
+            lacx = acx
+            lacy = acy
+            lom = kom
+            lal = kal
             time = t_next
             step_count += 1
             steps += 1
@@ -426,19 +455,36 @@ class SPHSolver:
         self._frame(kinematics, self.state.vx, self.state.vy)
 
     # -- building blocks ---------------------------------------------------------------
-    def pair_params(self, phi: float) -> PairParams:
-        """The pair loops' scalars with gravity in body components at angle ``phi``."""
+    def pair_params(self, phi: float, kin: Kinematics | None = None) -> PairParams:
+        """The pair loops' scalars with gravity in body components at angle ``phi``, and
+        the scheme's (:mod:`slosh_fmu.schemes`) with the frame's transport acceleration of
+        ``kin`` (default: the solver's current kinematics) for the apparent gravity."""
         c = self.cfg
         gxb, gyb = to_body(phi, 0.0, -c.gravity)
         g = self.grid
+        kin = self.kin if kin is None else kin
+        acx, acy = to_body(kin.phi, kin.ax, kin.ay)
+        sch = c.scheme_info
+        w0 = kernel_w(c.kernel_id, c.dx, c.h) if (sch.shifting and c.shifting > 0.0) else 0.0
         return PairParams(c.kernel_id, c.h, c.support_radius, c.c0, c.rho0, c.viscosity,
                           c.artificial_viscosity, c.delta_sph, gxb, gyb, g.xmin, g.ymin,
-                          g.cell, g.ncx, g.ncy)
+                          g.cell, g.ncx, g.ncy, sch.diffusion, int(sch.riemann),
+                          c.riemann_limiter, viscous_kind(c.viscous_term), w0, acx, acy,
+                          kin.omega, kin.alpha, c.cm_x, c.cm_y)
+
+    def _shift_args(self) -> tuple[float, float]:
+        """(c, cap) of the drift's particle shifting: c = SHIFT_FACTOR shifting h
+        (dr = -c U_max dt S), 0 without shifting; cap = SHIFT_CAP h."""
+        c = self.cfg
+        on = c.scheme_info.shifting and c.shifting > 0.0
+        return (SHIFT_FACTOR * c.shifting * c.h if on else 0.0, SHIFT_CAP * c.h)
 
     def _pair_tuple(self, phi: float) -> tuple:
         """:meth:`pair_params` as the plain tuple the numba loops take, kept while phi
-        (hence gravity's body components) and the config object are unchanged."""
-        key = (phi, id(self.cfg))
+        (hence gravity's body components), the frame's accelerations and the config
+        object are unchanged."""
+        k = self.kin
+        key = (phi, id(self.cfg), k.phi, k.ax, k.ay, k.omega, k.alpha)
         if self._pp_key != key:
             self._pp = tuple(self.pair_params(phi))
             self._pp_key = key
@@ -484,7 +530,7 @@ class SPHSolver:
         margin = 1e-6 * c.dx
         vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
             s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay, r, s.m, dt, c.xsph, c.length, c.height,
-            c.cm_x, c.cm_y, margin)
+            c.cm_x, c.cm_y, margin, self._shift_args())
         self.info = StepInfo(dt=dt, n_guard=n_g, guard_jx=jx, guard_jy=jy, guard_jm=jm)
         self.total_guard += n_g
         k = self.resort_interval
@@ -590,7 +636,8 @@ class SPHSolver:
             int(self.resort_interval), int(kind), np.array(params, dtype=np.float64),
             self._pair_tuple(self.kin.phi), bool(self.parallel), c.length, c.height, c.noslip,
             c.cm_x, c.cm_y, 1e-6 * c.dx, c.xsph, c.gravity, c.dt, c.cfl, c.h, c.c0,
-            c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor())
+            c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor(),
+            self._shift_args())
         (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
          dt, n_ghost, n_g, jx, jy, jm, healthy) = out
         if steps == 0:
