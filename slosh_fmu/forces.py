@@ -676,13 +676,159 @@ def _gradient_block(xa, xb, xs, ys, vxs, vys, vol, ghost, start, kernel, h, rs2,
 
 @nb.njit(cache=True)
 def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
-                       pp, xt, out):
+                       pp, out):
     """Symmetric interaction pass over the cells of columns [xa, xb): adds the rates
     (fx, fy, drho, xsph_x, xsph_y, wall_fx / m, wall_fy / m) of every pair to both
     sides. ``pr``/``prc``: p/rho^2 and its copy clamped at 0 (fluid-ghost pairs);
-    ``vol`` = m/rho; ``emu`` (n, 3): mu eps/rho^2 per slot (read only when mu > 0 with
-    the strain-rate term); ``xt``: the scheme's slot arrays (rhod, pd, p, p clamped,
-    grd) of :func:`scheme_gradients` (read only by the terms switched on)."""
+    ``vol`` = m/rho; ``emu`` (n, 3): mu eps/rho^2 per slot (read only when mu > 0)."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
+    rs2 = rs * rs
+    viscous = mu > 0.0
+    use_av = alpha > 0.0
+    use_delta = delta > 0.0
+    dcoef = 2.0 * delta * h * c0
+    hydro = rho0 / (c0 * c0)
+    hgx = hydro * gxb
+    hgy = hydro * gyb
+    av_c = alpha * c0 * h
+    eps_h2 = 0.01 * h * h
+    # Unsigned slot indices: numba then drops the negative-index wraparound of every
+    # array access in the pair body (with the two passes, 20-30 % of the loop's time).
+    nbr = np.empty(xs.shape[0], np.uint64)
+    wbuf = np.empty(xs.shape[0])
+    fbuf = np.empty(xs.shape[0])
+    for cy in range(ncy):
+        for cx in range(xa, xb):
+            cc = cy * ncx + cx
+            if start[cc] == start[cc + 1]:
+                continue
+            e_end, b0, b1 = _stencil_ranges(cc, cx, cy, ncx, ncy, start)
+            for ii in range(start[cc], start[cc + 1]):
+                i = np.uint64(ii)
+                gi = ghost[i]
+                xi = xs[i]
+                yi = ys[i]
+                vxi = vxs[i]
+                vyi = vys[i]
+                rhoi = rhos[i]
+                pri = pr[i]
+                prci = prc[i]
+                voli = vol[i]
+                mi = ms[i]
+                exxi = 0.0
+                exyi = 0.0
+                eyyi = 0.0
+                if viscous:
+                    exxi = emu[i, 0]
+                    exyi = emu[i, 1]
+                    eyyi = emu[i, 2]
+                fx = 0.0
+                fy = 0.0
+                drho = 0.0
+                xsx = 0.0
+                xsy = 0.0
+                wfx = 0.0
+                wfy = 0.0
+                # pass 1: the neighbours within the support, with their kernel values
+                # (the Gaussian's exp call then sits in a short loop: the long pair body
+                # below keeps its values in registers instead of spilling them around it)
+                nc = 0
+                for part in range(2):
+                    if part == 0:
+                        j0 = ii + 1
+                        j1 = e_end
+                    else:
+                        j0 = b0
+                        j1 = b1
+                    for jj in range(j0, j1):
+                        j = np.uint64(jj)
+                        if gi and ghost[j]:
+                            continue
+                        rx = xi - xs[j]
+                        ry = yi - ys[j]
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rs2 or r2 < 1e-24:
+                            continue
+                        wv, f = w_and_f(kernel, math.sqrt(r2), h)
+                        k = np.uint64(nc)
+                        nbr[k] = j
+                        wbuf[k] = wv
+                        fbuf[k] = f
+                        nc += 1
+                # pass 2: each pair's terms, in the same order (the same sums)
+                for kk in range(nc):
+                    k = np.uint64(kk)
+                    j = nbr[k]
+                    wv = wbuf[k]
+                    f = fbuf[k]
+                    gj = ghost[j]
+                    rx = xi - xs[j]
+                    ry = yi - ys[j]
+                    r2 = rx * rx + ry * ry
+                    gx = rx * f
+                    gy = ry * f
+                    dvx = vxi - vxs[j]
+                    dvy = vyi - vys[j]
+                    mix = gi or gj
+                    if mix:
+                        pt = prci + prc[j]
+                    else:
+                        pt = pri + pr[j]
+                    vr = dvx * rx + dvy * ry
+                    if use_av and vr < 0.0:
+                        pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
+                    # the pair's force per unit m_b on a (and per unit m_a on b, negated)
+                    px = -pt * gx
+                    py = -pt * gy
+                    if viscous:
+                        txx = exxi + emu[j, 0]
+                        txy = exyi + emu[j, 1]
+                        tyy = eyyi + emu[j, 2]
+                        px += txx * gx + txy * gy
+                        py += txy * gx + tyy * gy
+                    dr = dvx * gx + dvy * gy
+                    dd = 0.0
+                    if use_delta:
+                        dd = dcoef * (rhoi - rhos[j] - (hgx * rx + hgy * ry)) * f
+                    if not gi:
+                        mj = ms[j]
+                        vj = vol[j]
+                        fx += mj * px
+                        fy += mj * py
+                        drho += mj * dr + vj * dd
+                        wj = wv * vj
+                        xsx -= wj * dvx
+                        xsy -= wj * dvy
+                        if gj:
+                            wfx += mj * px
+                            wfy += mj * py
+                    if not gj:
+                        out[j, 0] -= mi * px
+                        out[j, 1] -= mi * py
+                        out[j, 2] += mi * dr - voli * dd
+                        wi = wv * voli
+                        out[j, 3] += wi * dvx
+                        out[j, 4] += wi * dvy
+                        if gi:
+                            out[j, 5] -= mi * px
+                            out[j, 6] -= mi * py
+                out[i, 0] += fx
+                out[i, 1] += fy
+                out[i, 2] += drho
+                out[i, 3] += xsx
+                out[i, 4] += xsy
+                out[i, 5] += wfx
+                out[i, 6] += wfy
+
+
+@nb.njit(cache=True)
+def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                           start, pp, xt, out):
+    """:func:`_interaction_block` with the schemes' terms (:mod:`slosh_fmu.schemes`):
+    the same sums when they are off (a separate function, so that SPEC §2's path keeps
+    its compiled code). ``xt``: the scheme's slot arrays (rhod, pd, p, p clamped, grd)
+    of :func:`scheme_gradients` (read only by the terms switched on); ``emu`` is read
+    only with the strain-rate viscous term."""
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     renorm = pp[15] == 1
     use_riemann = pp[16] != 0
@@ -907,13 +1053,23 @@ def _gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, out):
 
 
 def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
-                      bounds, xt, out):
+                      bounds, out):
     nblk = bounds.shape[0] - 1
     for colour in range(2):
         for b in nb.prange(nblk // 2):
             k = 2 * b + colour
             _interaction_block(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc, vol,
-                               ms, ghost, emu, start, pp, xt, out)
+                               ms, ghost, emu, start, pp, out)
+
+
+def _interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                          bounds, xt, out):
+    nblk = bounds.shape[0] - 1
+    for colour in range(2):
+        for b in nb.prange(nblk // 2):
+            k = 2 * b + colour
+            _interaction_block_ext(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc,
+                                   vol, ms, ghost, emu, start, pp, xt, out)
 
 
 #: column blocks of the threaded symmetric loops (half of them run at once)
@@ -922,6 +1078,8 @@ gradient_sym = nb.njit(cache=True, parallel=True)(_gradient_sym)
 gradient_sym_serial = nb.njit(cache=True)(_serial_copy(_gradient_sym))
 interactions_sym = nb.njit(cache=True, parallel=True)(_interactions_sym)
 interactions_sym_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym))
+interactions_sym_ext = nb.njit(cache=True, parallel=True)(_interactions_sym_ext)
+interactions_sym_ext_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym_ext))
 
 
 @nb.njit(cache=True)
@@ -961,7 +1119,11 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
         bounds = np.array([0, ncx, ncx], np.int64)  # one block (the second is empty)
     use_riemann = pp[16] != 0
     shift_on = pp[19] > 0.0
-    if delta > 0.0 or use_riemann or shift_on:
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    ext = (use_riemann or shift_on or (mu > 0.0 and pp[18] == 1)
+           or (delta > 0.0 and (pp[15] == 1 or wall_table is not None or pp[20] != 0.0
+                                or pp[21] != 0.0 or rot)))
+    if ext:
         rhod, pd, grd, shift = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost,
                                                 gparent, gcode, start, pp, wall_table is not None,
                                                 bounds, parallel, False)
@@ -991,13 +1153,22 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
             emu[k, 1] = f * (gk[1] + gk[2])
             emu[k, 2] = f * (gk[3] - gk[0])
     out_s = np.zeros((nt, 7))
-    xt = (rhod, pd, ps, psc, grd)
-    if parallel:
+    # the schemes' pair terms, or SPEC §2's alone (with the standard density diffusion in
+    # an unaccelerated frame with the ghosts' hydrostatic pressure: the same sums)
+    if ext:
+        xt = (rhod, pd, ps, psc, grd)
+        if parallel:
+            interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                                 bounds, xt, out_s)
+        else:
+            interactions_sym_ext_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                                        start, pp, bounds, xt, out_s)
+    elif parallel:
         interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
-                         bounds, xt, out_s)
+                         bounds, out_s)
     else:
         interactions_sym_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
-                                pp, bounds, xt, out_s)
+                                pp, bounds, out_s)
     out = np.empty((n, 9 if shift_on else 7))
     for k in range(nt):
         o = order[k]
