@@ -1,0 +1,462 @@
+"""Why the inviscid SPH liquid gains energy at rest, and what damps and detunes its sloshing.
+
+Tank B (L = 0.96 m, H = 1 m, d = 0.192 m), the liquid's hydrostatic lattice at rest, and
+free decay of mode 1 (5 mm, started from linear theory's velocity field). Four parts:
+
+- ``sweep``: kinetic energy at rest over 12 s at dx = 32 and 24 mm against the kernel,
+  h/dx, the wall treatment (ghost pressure vs the field), XSPH, c0, dt and the density
+  diffusion: its e-folding rate (least squares on ln KE from 1 s up to 1 J/m);
+- ``integrator``: the growth rate against the time step (fixed dt = C h / c0) at 32 mm,
+  with the two walls, beside the kick-drift-kick step's own growth on an acoustic
+  oscillation (``liquid_common.kdk_growth``: ~ omega^4 dt^3 / 4), the same liquid
+  advanced with the density as a position-like variable (two pair passes a step:
+  rho_{n+1} = rho_n + dt drho(x_{n+1}, v_{n+1/2}), then the forces at rho_{n+1}: the
+  leapfrog is then symplectic in (rho, v)), and the check at 12 mm;
+- ``buckling``: at 12 mm, where the energy appears (first particle row above the floor,
+  side walls, surface, interior) and when, with the first row's displacement spectrum;
+- ``decay``: damping ratio and frequency of mode 1 over 20 s at 24 mm against the same
+  knobs and the schemes, and against dx.
+
+Writes benchmarks/results/liquid_mechanism.md, liquid_mechanism_*.csv and
+liquid_mechanism_*.png.
+
+    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay]
+                                          [--quick] [--out benchmarks/results]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from liquid_common import (D, G, L, OMEGA1, SQRT_GD, compressible_omega1, fit_decay, growth_rate,
+                           kdk_growth, make_solver, modal_amplitude, rms_speed, run_series,
+                           start_mode)
+
+from slosh_fmu.boundaries import wall_guard
+from slosh_fmu.forces import evaluate
+
+PAPER_INVISCID = {"preset": "paper", "xsph": 0.0}
+
+SWEEP = [
+    ("paper, XSPH off (Gaussian h = 1.3 dx, ghost walls)", {}),
+    ("wall field", {"wall_pressure": "field"}),
+    ("XSPH 0.3", {"xsph": 0.3}),
+    ("h = 1.5 dx", {"h_over_dx": 1.5}),
+    ("h = 2.0 dx", {"h_over_dx": 2.0}),
+    ("Wendland C2, h = 1.5 dx", {"kernel": "wendland-c2", "h_over_dx": 1.5}),
+    ("Wendland C2, h = 2.0 dx", {"kernel": "wendland-c2", "h_over_dx": 2.0}),
+    ("cubic spline, h = 1.3 dx", {"kernel": "cubic-spline"}),
+    ("c0 x 2 (20 sqrt(g d))", {"sound_speed": 20.0 * SQRT_GD}),
+    ("CFL 0.1 (dt / 2)", {"cfl": 0.1}),
+    ("CFL 0.05 (dt / 4)", {"cfl": 0.05}),
+    ("delta-SPH 0.1 (standard)", {"delta_sph": 0.1}),
+    ("riemann scheme", {"scheme": "riemann"}),
+]
+
+DECAY = [
+    ("clean (Wendland C2 1.5, AV 0.01, delta 0.1, ghost)", {"preset": "clean"}),
+    ("clean, AV 0", {"preset": "clean", "artificial_viscosity": 0.0}),
+    ("clean, delta 0", {"preset": "clean", "delta_sph": 0.0}),
+    ("clean, wall field", {"preset": "clean", "wall_pressure": "field"}),
+    ("clean, c0 x 2", {"preset": "clean", "sound_speed": 20.0 * SQRT_GD}),
+    ("delta-sph 0.1, AV 0", {"preset": "clean", "scheme": "delta-sph", "artificial_viscosity": 0.0}),
+    ("delta-sph, AV 0, wall field", {"preset": "clean", "scheme": "delta-sph",
+                                     "artificial_viscosity": 0.0, "wall_pressure": "field"}),
+    ("delta-sph, AV 0, h = 2.0 dx", {"preset": "clean", "scheme": "delta-sph",
+                                     "artificial_viscosity": 0.0, "h_over_dx": 2.0}),
+    ("delta-sph, AV 0, Gaussian h = 1.3 dx", {"preset": "clean", "scheme": "delta-sph",
+                                              "artificial_viscosity": 0.0, "kernel": "gaussian",
+                                              "h_over_dx": 1.3}),
+    ("delta-sph, AV 0, Gaussian h = 1.15 dx", {"preset": "clean", "scheme": "delta-sph",
+                                               "artificial_viscosity": 0.0, "kernel": "gaussian",
+                                               "h_over_dx": 1.15}),
+    ("delta-sph, AV 0, c0 x 2", {"preset": "clean", "scheme": "delta-sph",
+                                 "artificial_viscosity": 0.0, "sound_speed": 20.0 * SQRT_GD}),
+    ("delta-plus, AV 0", {"preset": "clean", "scheme": "delta-plus", "artificial_viscosity": 0.0}),
+    ("riemann (Wendland C2 1.5, no AV, no delta)", {"preset": "clean", "scheme": "riemann",
+                                                    "artificial_viscosity": 0.0, "delta_sph": 0.0}),
+]
+
+
+def _write_csv(path: Path, header, rows) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+# ------------------------------------------------------------------------------- sweep
+def part_sweep(out: Path, quick: bool) -> list[str]:
+    duration = 6.0 if quick else 12.0
+    dxs = (0.032,) if quick else (0.032, 0.024)
+    rows, lines, series = [], [], {}
+    bar = tqdm(total=duration * len(SWEEP) * len(dxs), desc="rest sweep", unit="s sim")
+    for dx in dxs:
+        for label, sph in SWEEP:
+            s = make_solver(dx, {**PAPER_INVISCID, **sph})
+            t, ke, msg, cpu = run_series(s, duration, 0.1, lambda s: s.kinetic_energy(), bar)
+            sig = growth_rate(t, ke)
+            series[(dx, label)] = (t, ke)
+            rows.append([dx, label, s.cfg.kernel, s.cfg.h / dx, s.cfg.c0, s.cfg.cfl, sig,
+                         float(np.max(ke)), float(t[-1]), msg[:60]])
+            lines.append(f"| {dx * 1000:g} | {label} | {sig:.3g} | "
+                         f"{(1.0 / sig if sig > 0 else float('inf')):.3g} | {np.max(ke):.3g} | "
+                         f"{math.sqrt(2 * np.max(ke) / s.liquid_mass()) / SQRT_GD:.2e} | "
+                         f"{t[-1]:g} | {msg[:70]} |")
+    bar.close()
+    _write_csv(out / "liquid_mechanism_sweep.csv",
+               ["dx_m", "case", "kernel", "h_over_dx", "c0_m_s", "cfl", "growth_rate_1_s",
+                "max_ke_J_m", "t_end_s", "outcome"], rows)
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(dxs), figsize=(6.5 * len(dxs), 4.5), squeeze=False)
+    for ax, dx in zip(axes[0], dxs):
+        for label, _ in SWEEP:
+            t, ke = series[(dx, label)]
+            ax.semilogy(t, np.maximum(ke, 1e-12), label=label, lw=1)
+        ax.set_xlabel("time t (s)")
+        ax.set_ylabel("kinetic energy at rest (J/m)")
+        ax.set_title(f"tank B at rest, dx = {dx * 1000:g} mm")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "liquid_mechanism_sweep.png", dpi=120)
+    plt.close(fig)
+    return ["## Kinetic energy at rest: the sweep",
+            "",
+            f"Each run starts from the hydrostatic lattice and runs {duration:g} s; base settings "
+            "`paper` with XSPH off (Gaussian kernel, h = 1.3 dx, ghost walls, automatic c0 = "
+            "13.7 m/s, CFL 0.2), one knob changed per row. Growth rate: least squares on ln KE "
+            "from 1 s up to the first sample above 1 J/m; rms: the largest mass-weighted rms "
+            "speed over sqrt(g d) = 1.37 m/s. Plot: `liquid_mechanism_sweep.png`; data: "
+            "`liquid_mechanism_sweep.csv`.",
+            "",
+            "| dx (mm) | case | KE growth rate (1/s) | e-folding time (s) | max KE (J/m) | "
+            "max rms / sqrt(g d) | simulated (s) | outcome |",
+            "|---|---|---|---|---|---|---|---|", *lines, ""]
+
+
+# -------------------------------------------------------------------------- integrator
+def symplectic_density_run(dx: float, sph: dict, duration: float, every: float = 0.1):
+    """The resting liquid with the density stepped as a position: per step
+    v_{n+1/2} = v_n + dt/2 a_n, x_{n+1} = x_n + dt v_{n+1/2} (wall guard),
+    rho_{n+1} = rho_n + dt drho(x_{n+1}, v_{n+1/2}), a_{n+1} = a(x_{n+1}, rho_{n+1}),
+    v_{n+1} = v_{n+1/2} + dt/2 a_{n+1}: two pair passes a step (the solver's one pass
+    evaluates both rates with predicted rho* and v*). Returns (t, KE)."""
+    s = make_solver(dx, sph)
+    c, st = s.cfg, s.state
+    pp = s._pair_tuple(0.0)
+    table = s._wall_table
+    dt = c.cfl * c.h / c.c0
+    g = -c.gravity
+
+    def rates(x, y, vx, vy, rho):
+        out, _ = evaluate(x, y, vx, vy, rho, st.m, c.length, c.height, c.noslip, pp, False, table)
+        return out
+
+    x, y, vx, vy, rho = st.x.copy(), st.y.copy(), st.vx.copy(), st.vy.copy(), st.rho.copy()
+    r = rates(x, y, vx, vy, rho)
+    ax, ay = r[:, 0], r[:, 1] + g
+    n_steps = int(round(duration / dt))
+    stride = max(int(round(every / dt)), 1)
+    ts, kes = [0.0], [s.kinetic_energy()]
+    for n in range(n_steps):
+        vhx = vx + 0.5 * dt * ax
+        vhy = vy + 0.5 * dt * ay
+        x = x + dt * vhx
+        y = y + dt * vhy
+        wall_guard(x, y, vhx, vhy, st.m, c.length, c.height, c.cm_x, c.cm_y, 1e-6 * c.dx)
+        rho = rho + dt * rates(x, y, vhx, vhy, rho)[:, 2]
+        r = rates(x, y, vhx, vhy, rho)
+        ax, ay = r[:, 0], r[:, 1] + g
+        vx = vhx + 0.5 * dt * ax
+        vy = vhy + 0.5 * dt * ay
+        if (n + 1) % stride == 0:
+            ts.append((n + 1) * dt)
+            kes.append(0.5 * float(np.sum(st.m * (vx * vx + vy * vy))))
+    return np.array(ts), np.array(kes), dt
+
+
+def part_integrator(out: Path, quick: bool) -> list[str]:
+    duration = 6.0 if quick else 12.0
+    courants = (0.1, 0.2) if quick else (0.05, 0.07, 0.1, 0.14, 0.2, 0.28)
+    rows, lines = [], []
+    pts = {}
+    bar = tqdm(total=duration * len(courants) * 2, desc="growth vs dt", unit="s sim")
+    for wall in ("ghost", "field"):
+        for cn in courants:
+            s0 = make_solver(0.032, {**PAPER_INVISCID, "wall_pressure": wall})
+            dt = cn * s0.cfg.h / s0.cfg.c0
+            s = make_solver(0.032, {**PAPER_INVISCID, "wall_pressure": wall, "dt": dt})
+            t, ke, msg, cpu = run_series(s, duration, 0.1, lambda s: s.kinetic_energy(), bar)
+            sig = growth_rate(t, ke)
+            pts.setdefault(wall, []).append((cn, dt, sig))
+            rows.append([0.032, wall, "kick-drift-kick", cn, dt, sig, msg[:60]])
+            lines.append(f"| 32 | {wall} | kick-drift-kick (the solver) | {cn:g} | {dt:.3g} | "
+                         f"{sig:.3g} | {msg[:60]} |")
+    bar.close()
+    symp = {}
+    for wall in ("ghost", "field"):
+        t, ke, dt = symplectic_density_run(0.032, {**PAPER_INVISCID, "wall_pressure": wall},
+                                           duration)
+        sig = growth_rate(t, ke)
+        symp[wall] = (t, ke, sig, dt)
+        rows.append([0.032, wall, "density as a position (two passes)", 0.2, dt, sig, "completed"])
+        lines.append(f"| 32 | {wall} | density as a position (two passes a step) | 0.2 | {dt:.3g} | "
+                     f"{sig:.3g} | max KE {np.max(ke):.3g} J/m |")
+    # the check at 12 mm: before the lattice buckles (~4 s at rest) the growth is the step's
+    check = []
+    if not quick:
+        for cn in (0.2, 0.1):
+            s0 = make_solver(0.012, PAPER_INVISCID)
+            dt = cn * s0.cfg.h / s0.cfg.c0
+            s = make_solver(0.012, {**PAPER_INVISCID, "dt": dt})
+            t, ke, msg, cpu = run_series(s, 3.5, 0.05, lambda s: s.kinetic_energy())
+            sig = growth_rate(t, ke, t_min=0.5)
+            check.append((cn, dt, sig))
+            rows.append([0.012, "ghost", "kick-drift-kick", cn, dt, sig, msg[:60]])
+            lines.append(f"| 12 | ghost | kick-drift-kick (the solver), 0.5-3.5 s | {cn:g} | "
+                         f"{dt:.3g} | {sig:.3g} | {msg[:60]} |")
+    _write_csv(out / "liquid_mechanism_integrator.csv",
+               ["dx_m", "wall", "stepping", "courant", "dt_s", "ke_growth_rate_1_s", "outcome"], rows)
+    # the oscillator model: sigma_KE(dt) = 2 ln|G(omega dt)| / dt for the omega that fits
+    # the solver's growth at C = 0.2 (ghost walls)
+    ref = [p for p in pts["ghost"] if abs(p[0] - 0.2) < 1e-9][0]
+    from scipy.optimize import brentq
+    w_eff = brentq(lambda w: 2 * kdk_growth(w * ref[1]) / ref[1] - ref[2], 1.0, 5.0 / ref[1]) \
+        if ref[2] > 0 else float("nan")
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for wall, mk in (("ghost", "o"), ("field", "s")):
+        a = np.array(pts[wall])
+        ax.loglog(a[:, 1] * 1e3, np.maximum(a[:, 2], 1e-4), mk, label=f"solver, {wall} walls")
+    dts = np.geomspace(min(p[1] for p in pts["ghost"]) * 0.8, max(p[1] for p in pts["ghost"]) * 1.2, 50)
+    if np.isfinite(w_eff):
+        ax.loglog(dts * 1e3, [2 * kdk_growth(w_eff * d) / d for d in dts], "k-",
+                  label=f"KDK step on an oscillation, omega = {w_eff:.0f} rad/s")
+    for wall, mk in (("ghost", "v"), ("field", "^")):
+        sg = symp[wall][2]
+        ax.loglog([symp[wall][3] * 1e3], [max(sg, 1e-4)], mk,
+                  label=f"density as a position, {wall} walls (rate {sg:.2g}/s)")
+    ax.set_xlabel("time step dt (ms)")
+    ax.set_ylabel("growth rate of the kinetic energy at rest (1/s)")
+    ax.set_title("tank B at rest, dx = 32 mm (paper preset, XSPH off)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "liquid_mechanism_integrator.png", dpi=120)
+    plt.close(fig)
+    a = np.array(pts["ghost"])
+    ok = a[:, 2] > 0
+    slope = float(np.polyfit(np.log(a[ok, 1]), np.log(a[ok, 2]), 1)[0]) if np.sum(ok) > 2 else float("nan")
+    c0 = make_solver(0.032, PAPER_INVISCID).cfg.c0
+    text = ["## The time step drives the growth",
+            "",
+            "Fixed dt = C h / c0 at dx = 32 mm (C = 0.2 is the solver's default CFL). "
+            f"Slope of ln(rate) against ln(dt), ghost walls: {slope:.2f} (the step's own growth "
+            "on an oscillation of frequency omega is ~ omega^4 dt^3 / 4 in amplitude, slope 3). "
+            f"The solver's rate at C = 0.2 is the step's for omega = {w_eff:.0f} rad/s; the "
+            f"vertical acoustic modes of the layer are (2n + 1) pi c0 / (2 d) = "
+            f"{math.pi * c0 / (2 * D):.0f}, {3 * math.pi * c0 / (2 * D):.0f}, "
+            f"{5 * math.pi * c0 / (2 * D):.0f} rad/s. With the density advanced as a position "
+            f"(two pair passes a step, C = 0.2) the rate is {symp['ghost'][2]:.3g}/s (ghost walls) "
+            f"and {symp['field'][2]:.3g}/s (field), against {ref[2]:.3g}/s for the solver's step. "
+            "Plot: `liquid_mechanism_integrator.png`; data: `liquid_mechanism_integrator.csv`.",
+            "",
+            "| dx (mm) | walls | stepping | C | dt (s) | KE growth rate (1/s) | outcome |",
+            "|---|---|---|---|---|---|---|", *lines, ""]
+    if check:
+        text += [f"At 12 mm (0.5-3.5 s, before the lattice buckles): rate {check[0][2]:.3g}/s at "
+                 f"C = 0.2, {check[1][2]:.3g}/s at C = 0.1 (ratio {check[0][2] / check[1][2]:.1f}; "
+                 "the step's model gives 8).", ""]
+    return text
+
+
+# ----------------------------------------------------------------------------- buckling
+BUCKLING = [
+    ("clean", {"preset": "clean"}),
+    ("delta-sph 0.1, AV 0", {"preset": "clean", "scheme": "delta-sph", "artificial_viscosity": 0.0}),
+    ("clean, wall field", {"preset": "clean", "wall_pressure": "field"}),
+]
+
+
+def _regions(solver):
+    c, s = solver.cfg, solver.state
+    rs = c.support_radius
+    side = (s.x < rs) | (s.x > c.length - rs)
+    floor_row = (s.y < c.dx_y) & ~side
+    floor = (s.y < rs) & ~side & ~floor_row
+    surface = (s.y > c.fill_depth - rs) & ~side
+    interior = ~(side | floor_row | floor | surface)
+    return {"first row above the floor": floor_row, "floor (rows 2 to r_s)": floor,
+            "side walls": side, "surface": surface, "interior": interior}
+
+
+def part_buckling(out: Path, quick: bool) -> list[str]:
+    dx = 0.024 if quick else 0.012
+    duration = 6.0 if quick else 8.0
+    cases = BUCKLING[:1] if quick else BUCKLING
+    lines, rows, series = [], [], {}
+    bar = tqdm(total=duration * len(cases), desc="buckling", unit="s sim")
+    for label, sph in cases:
+        s = make_solver(dx, sph)
+        x0 = s.state.x.copy()
+
+        def sample(sv):
+            st = sv.state
+            ke = 0.5 * st.m * (st.vx ** 2 + st.vy ** 2)
+            return [float(np.sum(ke[m])) for m in _regions(sv).values()]
+
+        t, ke_r, msg, cpu = run_series(s, duration, 0.05, sample, bar)
+        tot = ke_r.sum(axis=1)
+        series[label] = (t, ke_r)
+        after = t > 1.0
+        kmin = np.min(tot[after])
+        onset = t[after][np.argmax(tot[after] > 100.0 * kmin)] if np.any(tot[after] > 100 * kmin) else float("nan")
+        # the region that holds most energy while it grows past 100 x its minimum
+        i_on = int(np.argmax(t >= onset)) if np.isfinite(onset) else len(t) - 1
+        names = list(_regions(s).keys())
+        share = ke_r[i_on] / max(tot[i_on], 1e-300)
+        lead = names[int(np.argmax(share))]
+        # first-row displacement spectrum along x at the end
+        st = s.state
+        row = st.y < s.cfg.dx_y
+        order = np.argsort(st.x[row])
+        vxr = st.vx[row][order]
+        spec = np.abs(np.fft.rfft(vxr - vxr.mean())) ** 2
+        kpk = int(np.argmax(spec[1:]) + 1)
+        wl = len(vxr) / kpk
+        M = s.liquid_mass()
+        rms_max = math.sqrt(2 * np.max(tot) / M) / SQRT_GD
+        rows.append([dx, label, onset, lead, float(share.max()), rms_max, wl, msg[:60]])
+        lines.append(f"| {label} | {onset:.2f} | {lead} ({100 * share.max():.0f} %) | "
+                     f"{rms_max:.2e} | {math.sqrt(2 * tot[-1] / M) / SQRT_GD:.2e} | "
+                     f"{wl:.1f} dx | {msg[:50]} |")
+    bar.close()
+    _write_csv(out / "liquid_mechanism_buckling.csv",
+               ["dx_m", "case", "onset_s", "leading_region", "leading_share", "max_rms_over_sqrt_gd",
+                "first_row_wavelength_dx", "outcome"], rows)
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(cases), figsize=(6.0 * len(cases), 4.3), squeeze=False)
+    for ax, (label, _) in zip(axes[0], cases):
+        t, ke_r = series[label]
+        for k, name in enumerate(_regions(make_solver(dx, cases[0][1])).keys()):
+            ax.semilogy(t, np.maximum(ke_r[:, k], 1e-14), label=name)
+        ax.set_xlabel("time t (s)")
+        ax.set_ylabel("kinetic energy at rest (J/m)")
+        ax.set_title(f"{label}, dx = {dx * 1000:g} mm")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "liquid_mechanism_buckling.png", dpi=120)
+    plt.close(fig)
+    return ["## The lattice buckles above the floor",
+            "",
+            f"Tank B at rest at dx = {dx * 1000:g} mm for {duration:g} s. Onset: the first time after "
+            "1 s that the kinetic energy exceeds 100 times its smallest value after 1 s; the region "
+            "holding most of it then; rms: mass-weighted rms speed over sqrt(g d); wavelength: the "
+            "first particle row's horizontal velocity at the end, its strongest Fourier component. "
+            "Plot: `liquid_mechanism_buckling.png` (energy by region).",
+            "",
+            "| case | onset (s) | region at the onset (share of KE) | max rms / sqrt(g d) | "
+            "rms / sqrt(g d) at the end | first-row wavelength | outcome |",
+            "|---|---|---|---|---|---|---|", *lines, ""]
+
+
+# -------------------------------------------------------------------------------- decay
+def decay_run(dx, sph, duration, amplitude=0.005, bar=None):
+    s = make_solver(dx, sph)
+    start_mode(s, amplitude)
+    t, q, msg, cpu = run_series(s, duration, 0.01, modal_amplitude, bar)
+    (a, zeta, w, p), w_zc = fit_decay(t, q)
+    return dict(zeta=zeta, w=w, w_zc=w_zc, msg=msg, cpu=cpu, n=s.state.n, c0=s.cfg.c0, t=t, q=q)
+
+
+def part_decay(out: Path, quick: bool) -> list[str]:
+    duration = 10.0 if quick else 20.0
+    cases = DECAY[:3] if quick else DECAY
+    rows, lines = [], []
+    bar = tqdm(total=duration * len(cases), desc="decay 24 mm", unit="s sim")
+    w_c = compressible_omega1(make_solver(0.024, {"preset": "clean"}).cfg.c0)
+    for label, sph in cases:
+        r = decay_run(0.024, sph, duration, bar=bar)
+        rows.append([0.024, label, r["zeta"], r["w"] / OMEGA1 - 1, r["w_zc"] / OMEGA1 - 1, r["msg"][:60]])
+        lines.append(f"| 24 | {label} | {100 * r['zeta']:.3f} | {100 * (r['w'] / OMEGA1 - 1):+.2f} | "
+                     f"{100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | {r['msg'][:40]} |")
+    bar.close()
+    dx_rows = []
+    if not quick:
+        sph = {"preset": "clean", "scheme": "delta-sph", "artificial_viscosity": 0.0}
+        for dx in (0.032, 0.016, 0.012):
+            r = decay_run(dx, sph, duration)
+            dx_rows.append((dx, r))
+            rows.append([dx, "delta-sph 0.1, AV 0", r["zeta"], r["w"] / OMEGA1 - 1,
+                         r["w_zc"] / OMEGA1 - 1, r["msg"][:60]])
+            lines.append(f"| {dx * 1000:g} | delta-sph 0.1, AV 0 | {100 * r['zeta']:.3f} | "
+                         f"{100 * (r['w'] / OMEGA1 - 1):+.2f} | {100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | "
+                         f"{r['msg'][:40]} |")
+    _write_csv(out / "liquid_mechanism_decay.csv",
+               ["dx_m", "case", "damping_ratio", "freq_error_fit", "freq_error_zero_crossings",
+                "outcome"], rows)
+    return ["## Free decay of mode 1: what damps it, what detunes it",
+            "",
+            f"5 mm of mode 1 started from linear theory's velocity field, {duration:g} s, the modal "
+            "amplitude (projection of the velocities on the mode shape) fitted by "
+            "A exp(-zeta omega t) sin(omega t + p); frequency error against linear theory "
+            f"omega_1 = {OMEGA1:.4f} rad/s (the compressible liquid's at c0 = 13.7 m/s: "
+            f"{100 * (w_c / OMEGA1 - 1):+.2f} %), from the fit and from the zero crossings.",
+            "",
+            "| dx (mm) | case | damping ratio (%) | frequency error, fit (%) | "
+            "frequency error, zero crossings (%) | outcome |",
+            "|---|---|---|---|---|---|", *lines, ""]
+
+
+PARTS = {"sweep": part_sweep, "integrator": part_integrator, "buckling": part_buckling,
+         "decay": part_decay}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--parts", default=",".join(PARTS), help="comma-separated: " + ", ".join(PARTS))
+    ap.add_argument("--quick", action="store_true", help="short runs, coarse only (a smoke test)")
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    parts = [p.strip() for p in args.parts.split(",") if p.strip()]
+    for p in parts:
+        if p not in PARTS:
+            raise SystemExit(f"--parts: {p!r} is unknown; valid parts are {', '.join(PARTS)}")
+    t0 = time.perf_counter()
+    sections = {}
+    for p in parts:
+        sections[p] = PARTS[p](out, args.quick)
+        # each part's section on its own, so that parts can be rerun separately
+        (out / f"liquid_mechanism_{p}.md").write_text("\n".join(sections[p]) + "\n")
+    merged = ["# The inviscid liquid's mechanism (tank B)", "",
+              f"`python benchmarks/liquid_mechanism.py{' --quick' if args.quick else ''}`: "
+              "one thread, the shared 2-core machine.", ""]
+    for p in PARTS:
+        f = out / f"liquid_mechanism_{p}.md"
+        if f.exists():
+            merged += f.read_text().splitlines() + [""]
+    (out / "liquid_mechanism.md").write_text("\n".join(merged) + "\n")
+    print("\n".join(merged))
+    print(f"wall time {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
