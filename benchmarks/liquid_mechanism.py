@@ -311,49 +311,54 @@ def part_buckling(out: Path, quick: bool) -> list[str]:
     cases = BUCKLING[:1] if quick else BUCKLING
     lines, rows, series = [], [], {}
     bar = tqdm(total=duration * len(cases), desc="buckling", unit="s sim")
+    names = None
     for label, sph in cases:
         s = make_solver(dx, sph)
-        x0 = s.state.x.copy()
+        s.resort_interval = 0   # particles keep their index: displacements from the lattice
+        x0, y0 = s.state.x.copy(), s.state.y.copy()
+        snaps = []
 
         def sample(sv):
             st = sv.state
             ke = 0.5 * st.m * (st.vx ** 2 + st.vy ** 2)
+            snaps.append((st.x - x0, st.y - y0))
             return [float(np.sum(ke[m])) for m in _regions(sv).values()]
 
         t, ke_r, msg, cpu = run_series(s, duration, 0.05, sample, bar)
-        tot = ke_r.sum(axis=1)
-        series[label] = (t, ke_r)
-        after = t > 1.0
-        kmin = np.min(tot[after])
-        onset = t[after][np.argmax(tot[after] > 100.0 * kmin)] if np.any(tot[after] > 100 * kmin) else float("nan")
-        # the region that holds most energy while it grows past 100 x its minimum
-        i_on = int(np.argmax(t >= onset)) if np.isfinite(onset) else len(t) - 1
         names = list(_regions(s).keys())
+        tot = ke_r.sum(axis=1)
+        # the onset: where ln KE rises fastest after 1.5 s (0.25 s centred differences)
+        lk = np.log(np.maximum(tot, 1e-300))
+        rate = np.full(len(t), -np.inf)
+        rate[5:-5] = (lk[10:] - lk[:-10]) / (t[10:] - t[:-10])
+        rate[t < 1.5] = -np.inf
+        i_on = int(np.argmax(rate))
+        onset = float(t[i_on])
         share = ke_r[i_on] / max(tot[i_on], 1e-300)
         lead = names[int(np.argmax(share))]
-        # first-row displacement spectrum along x at the end
-        st = s.state
-        row = st.y < s.cfg.dx_y
-        order = np.argsort(st.x[row])
-        vxr = st.vx[row][order]
-        spec = np.abs(np.fft.rfft(vxr - vxr.mean())) ** 2
+        # the first row's horizontal displacement at the onset: its strongest wavelength
+        row = y0 < s.cfg.dx_y
+        order = np.argsort(x0[row])
+        ux = snaps[i_on][0][row][order]
+        spec = np.abs(np.fft.rfft(ux - ux.mean())) ** 2
         kpk = int(np.argmax(spec[1:]) + 1)
-        wl = len(vxr) / kpk
+        wl = len(ux) / kpk
         M = s.liquid_mass()
         rms_max = math.sqrt(2 * np.max(tot) / M) / SQRT_GD
-        rows.append([dx, label, onset, lead, float(share.max()), rms_max, wl, msg[:60]])
-        lines.append(f"| {label} | {onset:.2f} | {lead} ({100 * share.max():.0f} %) | "
+        rows.append([dx, label, onset, float(rate[i_on]), lead, float(share.max()), rms_max, wl, msg[:60]])
+        lines.append(f"| {label} | {onset:.2f} | {rate[i_on]:.1f} | {lead} ({100 * share.max():.0f} %) | "
                      f"{rms_max:.2e} | {math.sqrt(2 * tot[-1] / M) / SQRT_GD:.2e} | "
                      f"{wl:.1f} dx | {msg[:50]} |")
+        series[label] = (t, ke_r)
     bar.close()
     _write_csv(out / "liquid_mechanism_buckling.csv",
-               ["dx_m", "case", "onset_s", "leading_region", "leading_share", "max_rms_over_sqrt_gd",
-                "first_row_wavelength_dx", "outcome"], rows)
+               ["dx_m", "case", "onset_s", "ke_rate_at_onset_1_s", "leading_region", "leading_share",
+                "max_rms_over_sqrt_gd", "first_row_wavelength_dx", "outcome"], rows)
     plt = _plt()
     fig, axes = plt.subplots(1, len(cases), figsize=(6.0 * len(cases), 4.3), squeeze=False)
     for ax, (label, _) in zip(axes[0], cases):
         t, ke_r = series[label]
-        for k, name in enumerate(_regions(make_solver(dx, cases[0][1])).keys()):
+        for k, name in enumerate(names):
             ax.semilogy(t, np.maximum(ke_r[:, k], 1e-14), label=name)
         ax.set_xlabel("time t (s)")
         ax.set_ylabel("kinetic energy at rest (J/m)")
@@ -365,15 +370,18 @@ def part_buckling(out: Path, quick: bool) -> list[str]:
     plt.close(fig)
     return ["## The lattice buckles above the floor",
             "",
-            f"Tank B at rest at dx = {dx * 1000:g} mm for {duration:g} s. Onset: the first time after "
-            "1 s that the kinetic energy exceeds 100 times its smallest value after 1 s; the region "
-            "holding most of it then; rms: mass-weighted rms speed over sqrt(g d); wavelength: the "
-            "first particle row's horizontal velocity at the end, its strongest Fourier component. "
-            "Plot: `liquid_mechanism_buckling.png` (energy by region).",
+            f"Tank B at rest at dx = {dx * 1000:g} mm for {duration:g} s (particles not re-sorted, so "
+            "that each keeps its index). Onset: where ln KE rises fastest after 1.5 s (0.5 s "
+            "differences), with that rate; the region holding most of the energy then (first row: "
+            "the particles of the lowest lattice row; floor: the rows above it within r_s of the "
+            "floor; side walls: within r_s of a side wall; surface: within r_s of the still "
+            "surface); the first row's horizontal displacement at the onset, its strongest "
+            "Fourier wavelength; rms: mass-weighted rms speed over sqrt(g d). Plot: "
+            "`liquid_mechanism_buckling.png` (energy by region).",
             "",
-            "| case | onset (s) | region at the onset (share of KE) | max rms / sqrt(g d) | "
-            "rms / sqrt(g d) at the end | first-row wavelength | outcome |",
-            "|---|---|---|---|---|---|---|", *lines, ""]
+            "| case | onset (s) | KE rate there (1/s) | region at the onset (share of KE) | "
+            "max rms / sqrt(g d) | rms / sqrt(g d) at the end | first-row wavelength | outcome |",
+            "|---|---|---|---|---|---|---|---|", *lines, ""]
 
 
 # -------------------------------------------------------------------------------- decay

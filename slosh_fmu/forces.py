@@ -58,7 +58,8 @@ import numpy as np
 from .boundaries import count_ghosts, ghost_velocity_gradient, make_ghosts
 from .kernels import dwdr, w_and_dwdr, w_and_f
 from .neighbours import build_cells, cell_of
-from .renormal import NACC, ghost_gradients, renorm_finish, renorm_gather, renorm_sym, renorm_sym_serial
+from .renormal import (NACC, _shift_weight, ghost_gradients, renorm_finish, renorm_gather, renorm_sym,
+                       renorm_sym_serial)
 from .wall_field import add_wall_field
 
 
@@ -423,12 +424,13 @@ def slot_gradients(order, n, grad_s, gparent, gcode, noslip):
 
 
 @nb.njit(cache=True)
-def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
+def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None,
+                    grad_prev=None):
     """The reference path of :func:`evaluate` (the gather loops, every pair visited from
     both sides): same arguments, same results to round-off. The liquid's right-hand side
     at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
-    (n, 7) array (see :func:`interactions`; (n, 9) with shifting), and the number of
-    ghosts made.
+    (n, 7) array (see :func:`interactions`; (n, 11) with the renormalised diffusion or
+    shifting, see :func:`evaluate`), and the number of ghosts made.
 
     Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
     together; data gathered in cell order; the scheme's renormalisation pass if any; the
@@ -443,9 +445,10 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     vol = np.empty(nt)
     for k in range(nt):
         vol[k] = ms[k] / rhos[k]
-    rhod, pd, grd, shift = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost,
-                                            gparent, gcode, start, pp, wall_table is not None,
-                                            np.zeros(1, np.int64), False, True)
+    bounds0 = np.zeros(1, np.int64)
+    rhod, pd, grd = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
+                                     gcode, start, pp, wall_table is not None, bounds0, False,
+                                     True, grad_prev)
     eps = np.zeros((nt, 3))
     if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
@@ -468,14 +471,15 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
         interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s,
                             wall_table is None, xt)
     shift_on = pp[19] > 0.0
-    out = np.empty((n, 9 if shift_on else 7))
+    need_acc = (pp[7] > 0.0 and pp[15] == 1) or shift_on
+    out = np.zeros((n, 11 if need_acc else 7))
     for k in range(nt):
         o = order[k]
         if o < n:
             out[o, :7] = out_s[k, :]
-            if shift_on:
-                out[o, 7] = shift[k, 0]
-                out[o, 8] = shift[k, 1]
+    if need_acc:
+        acc = _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds0, False, True)
+        _scatter_scheme(acc, ghost, order, n, shift_on, out)
     if wall_table is not None:
         add_wall_field(x, y, m, length, height, pp[8], pp[9], pp[1], pp[2], wall_table, out)
     return out, ng
@@ -518,16 +522,18 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
     ggy = 0.0 if field else pp[9]
     b_tait = rho0 * c0 * c0 / 7.0
     nt = xs.shape[0]
+    riemann = pp[16] != 0
     rhod = np.empty(nt)
-    pd = np.empty(nt)
+    pd = np.empty(nt if riemann else 1)
     hb = np.zeros((nt, 2))
     for k in range(nt):
         o = order[k]
         if o < n:
             rhod[k] = rhos[k]
-            r = rhos[k] / rho0
-            r2 = r * r
-            pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0)
+            if riemann:
+                r = rhos[k] / rho0
+                r2 = r * r
+                pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0)
             continue
         par = gparent[o - n]
         dx = xs[k] - x[par]
@@ -545,28 +551,19 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
             rhod[k] = rk + hydro * (bx * dx + by * dy)
         else:
             rhod[k] = rhos[k] + hydro * ((bx - ggx) * dx + (by - ggy) * dy)
-        r = rk / rho0
-        r2 = r * r
-        pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0) + rho0 * (bx * dx + by * dy)
+        if riemann:
+            r = rk / rho0
+            r2 = r * r
+            pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0) + rho0 * (bx * dx + by * dy)
     return rhod, pd, hb
 
 
 @nb.njit(cache=True)
-def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
-                     field, bounds, parallel, gather):
-    """The scheme's per-slot arrays for the pair pass: (rhod, pd, grd) and the shifting
-    sums (nt, 2) (zeros unless the scheme shifts). grd: renormalised density gradients
-    (fluid slots from :mod:`slosh_fmu.renormal`'s pass, ghosts from their parents), only
-    for the ``delta-sph`` diffusion or shifting; else a (1, 2) placeholder. ``gather``:
-    the pass by the reference gather loop."""
-    rhod, pd, hb = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
-    nt = xs.shape[0]
-    shift_on = pp[19] > 0.0
-    renorm = (pp[7] > 0.0 and pp[15] == 1) or shift_on
-    if not renorm:
-        return rhod, pd, np.zeros((1, 2)), np.zeros((1, 2))
-    acc = np.zeros((nt, NACC))
-    inv_w0 = 1.0 / pp[19] if shift_on else 0.0
+def _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds, parallel, gather):
+    """:mod:`slosh_fmu.renormal`'s sums (nt, NACC) at this state: the symmetric pass (or
+    the reference gather loop)."""
+    acc = np.zeros((xs.shape[0], NACC))
+    inv_w0 = 1.0 / pp[19] if pp[19] > 0.0 else 0.0
     if gather:
         renorm_gather(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[10], pp[11],
                       pp[12], pp[13], pp[14], inv_w0, acc)
@@ -576,11 +573,51 @@ def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gco
     else:
         renorm_sym_serial(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14],
                           inv_w0, bounds, acc)
+    return acc
+
+
+@nb.njit(cache=True)
+def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
+                     field, bounds, parallel, gather, grad_prev=None):
+    """The scheme's per-slot arrays for the pair pass: (rhod, pd, grd) of
+    :func:`scheme_slots` and the density gradients grd (nt, 2) of the renormalised
+    diffusion ((1, 2) placeholder without it): the fluid slots' from ``grad_prev``
+    ((n, 2), input order: the gradient of the step before, which the interaction pass
+    itself renews), or, without it, from :mod:`slosh_fmu.renormal`'s pass at this state;
+    the ghosts' from their parents."""
+    rhod, pd, hb = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
+    nt = xs.shape[0]
+    if not (pp[7] > 0.0 and pp[15] == 1):
+        return rhod, pd, np.zeros((1, 2))
+    grd = np.zeros((nt, 2))
+    if grad_prev is None:
+        acc = _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds, parallel, gather)
+        renorm_finish(acc, ghost, False, grd, np.zeros((1, 2)))
+    else:
+        for k in range(nt):
+            o = order[k]
+            if o < n:
+                grd[k, 0] = grad_prev[o, 0]
+                grd[k, 1] = grad_prev[o, 1]
+    ghost_gradients(order, n, grd, gparent, gcode, hb[:, 0], hb[:, 1], grd)
+    return rhod, pd, grd
+
+
+@nb.njit(cache=True)
+def _scatter_scheme(acc, ghost, order, n, shift_on, out):
+    """Columns 7-10 of the rates (input order): the density gradient and the shifting sum
+    made from :mod:`slosh_fmu.renormal`'s sums ``acc`` (slot order)."""
+    nt = acc.shape[0]
     grd = np.zeros((nt, 2))
     shift = np.zeros((nt, 2))
     renorm_finish(acc, ghost, shift_on, grd, shift)
-    ghost_gradients(order, n, grd, gparent, gcode, hb[:, 0], hb[:, 1], grd)
-    return rhod, pd, grd, shift
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            out[o, 7] = grd[k, 0]
+            out[o, 8] = grd[k, 1]
+            out[o, 9] = shift[k, 0]
+            out[o, 10] = shift[k, 1]
 
 
 # ------------------------------------------------------------------ symmetric pair loops
@@ -822,31 +859,20 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
 
 
 @nb.njit(cache=True)
-def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
-                           start, pp, xt, out):
-    """:func:`_interaction_block` with the schemes' terms (:mod:`slosh_fmu.schemes`):
-    the same sums when they are off (a separate function, so that SPEC §2's path keeps
-    its compiled code). ``xt``: the scheme's slot arrays (rhod, pd, p, p clamped, grd)
-    of :func:`scheme_gradients` (read only by the terms switched on); ``emu`` is read
-    only with the strain-rate viscous term."""
+def _interaction_block_dsph(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                            start, pp, grd, rhod, out):
+    """:func:`_interaction_block` with the ``delta-sph`` scheme's renormalised density
+    diffusion (slot density gradients ``grd``, the step before's) and the sums of
+    :mod:`slosh_fmu.renormal` for the next step's gradient (``out`` columns 7-11): the
+    default scheme's path, without the other schemes' terms (see
+    :func:`_interaction_block_ext`)."""
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
-    renorm = pp[15] == 1
-    use_riemann = pp[16] != 0
-    eta_c = pp[17] / c0
-    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
-    rhod, pd, psl, psc, grd = xt
     rs2 = rs * rs
-    viscous = mu > 0.0 and pp[18] == 0
-    laplacian = mu > 0.0 and pp[18] == 1
-    mu2 = 2.0 * mu
+    viscous = mu > 0.0
     use_av = alpha > 0.0
     use_delta = delta > 0.0
     dcoef = 2.0 * delta * h * c0
     hydro = rho0 / (c0 * c0)
-    hgx = hydro * b0x
-    hgy = hydro * b0y
-    rc = rho0 * c0
-    inv_rc = 1.0 / rc
     av_c = alpha * c0 * h
     eps_h2 = 0.01 * h * h
     # Unsigned slot indices: numba then drops the negative-index wraparound of every
@@ -886,6 +912,12 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                 xsy = 0.0
                 wfx = 0.0
                 wfy = 0.0
+                rdi = rhod[i]
+                a0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+                a3 = 0.0
+                a4 = 0.0
                 # pass 1: the neighbours within the support, with their kernel values
                 # (the Gaussian's exp call then sits in a short loop: the long pair body
                 # below keeps its values in registers instead of spilling them around it)
@@ -927,6 +959,201 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                     dvx = vxi - vxs[j]
                     dvy = vyi - vys[j]
                     mix = gi or gj
+                    if mix:
+                        pt = prci + prc[j]
+                    else:
+                        pt = pri + pr[j]
+                    vr = dvx * rx + dvy * ry
+                    if use_av and vr < 0.0:
+                        pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
+                    # the pair's force per unit m_b on a (and per unit m_a on b, negated)
+                    px = -pt * gx
+                    py = -pt * gy
+                    if viscous:
+                        txx = exxi + emu[j, 0]
+                        txy = exyi + emu[j, 1]
+                        tyy = eyyi + emu[j, 2]
+                        px += txx * gx + txy * gy
+                        py += txy * gx + tyy * gy
+                    dr = dvx * gx + dvy * gy
+                    dd = 0.0
+                    if use_delta:
+                        hdr = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                        dd = dcoef * (rdi - rhod[j] - hdr) * f
+                    bxx = -f * rx * rx
+                    bxy = -f * rx * ry
+                    byy = -f * ry * ry
+                    drd = rhod[j] - rdi
+                    if not gi:
+                        mj = ms[j]
+                        vj = vol[j]
+                        fx += mj * px
+                        fy += mj * py
+                        drho += mj * dr + vj * dd
+                        a0 += vj * bxx
+                        a1 += vj * bxy
+                        a2 += vj * byy
+                        a3 += vj * drd * gx
+                        a4 += vj * drd * gy
+                        wj = wv * vj
+                        xsx -= wj * dvx
+                        xsy -= wj * dvy
+                        if gj:
+                            wfx += mj * px
+                            wfy += mj * py
+                    if not gj:
+                        out[j, 0] -= mi * px
+                        out[j, 1] -= mi * py
+                        out[j, 2] += mi * dr - voli * dd
+                        out[j, 7] += voli * bxx
+                        out[j, 8] += voli * bxy
+                        out[j, 9] += voli * byy
+                        out[j, 10] += voli * drd * gx
+                        out[j, 11] += voli * drd * gy
+                        wi = wv * voli
+                        out[j, 3] += wi * dvx
+                        out[j, 4] += wi * dvy
+                        if gi:
+                            out[j, 5] -= mi * px
+                            out[j, 6] -= mi * py
+                out[i, 0] += fx
+                out[i, 1] += fy
+                out[i, 2] += drho
+                out[i, 3] += xsx
+                out[i, 4] += xsy
+                out[i, 5] += wfx
+                out[i, 6] += wfy
+                out[i, 7] += a0
+                out[i, 8] += a1
+                out[i, 9] += a2
+                out[i, 10] += a3
+                out[i, 11] += a4
+
+
+@nb.njit(cache=True)
+def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                           start, pp, xt, out):
+    """:func:`_interaction_block` with the schemes' terms (:mod:`slosh_fmu.schemes`):
+    the same sums when they are off (a separate function, so that SPEC §2's path keeps
+    its compiled code). ``xt``: the scheme's slot arrays (rhod, pd, p, p clamped, grd)
+    of :func:`scheme_gradients` (read only by the terms switched on); ``emu`` is read
+    only with the strain-rate viscous term. With the renormalised diffusion or shifting,
+    ``out`` has 16 columns: 7-15 the sums of :mod:`slosh_fmu.renormal` (B, G, S, K) at
+    this state, from which :func:`evaluate` makes the next step's density gradient."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
+    renorm = pp[15] == 1
+    use_riemann = pp[16] != 0
+    eta_c = pp[17] / c0
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    rhod, pd, psl, psc, grd = xt
+    rs2 = rs * rs
+    viscous = mu > 0.0 and pp[18] == 0
+    laplacian = mu > 0.0 and pp[18] == 1
+    mu2 = 2.0 * mu
+    use_av = alpha > 0.0
+    use_delta = delta > 0.0
+    dcoef = 2.0 * delta * h * c0
+    hydro = rho0 / (c0 * c0)
+    hgx = hydro * b0x
+    hgy = hydro * b0y
+    rc = rho0 * c0
+    inv_rc = 1.0 / rc
+    shift_on = pp[19] > 0.0
+    inv_w0 = 1.0 / pp[19] if shift_on else 0.0
+    acc_on = (use_delta and renorm) or shift_on
+    av_c = alpha * c0 * h
+    eps_h2 = 0.01 * h * h
+    # Unsigned slot indices: numba then drops the negative-index wraparound of every
+    # array access in the pair body (with the two passes, 20-30 % of the loop's time).
+    nbr = np.empty(xs.shape[0], np.uint64)
+    wbuf = np.empty(xs.shape[0])
+    fbuf = np.empty(xs.shape[0])
+    rbuf = np.empty(xs.shape[0])
+    for cy in range(ncy):
+        for cx in range(xa, xb):
+            cc = cy * ncx + cx
+            if start[cc] == start[cc + 1]:
+                continue
+            e_end, b0, b1 = _stencil_ranges(cc, cx, cy, ncx, ncy, start)
+            for ii in range(start[cc], start[cc + 1]):
+                i = np.uint64(ii)
+                gi = ghost[i]
+                xi = xs[i]
+                yi = ys[i]
+                vxi = vxs[i]
+                vyi = vys[i]
+                rhoi = rhos[i]
+                pri = pr[i]
+                prci = prc[i]
+                voli = vol[i]
+                mi = ms[i]
+                exxi = 0.0
+                exyi = 0.0
+                eyyi = 0.0
+                if viscous:
+                    exxi = emu[i, 0]
+                    exyi = emu[i, 1]
+                    eyyi = emu[i, 2]
+                fx = 0.0
+                fy = 0.0
+                drho = 0.0
+                xsx = 0.0
+                xsy = 0.0
+                wfx = 0.0
+                wfy = 0.0
+                rdi = rhod[i]
+                a0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+                a3 = 0.0
+                a4 = 0.0
+                a5 = 0.0
+                a6 = 0.0
+                a7 = 0.0
+                a8 = 0.0
+                # pass 1: the neighbours within the support, with their kernel values
+                # (the Gaussian's exp call then sits in a short loop: the long pair body
+                # below keeps its values in registers instead of spilling them around it)
+                nc = 0
+                for part in range(2):
+                    if part == 0:
+                        j0 = ii + 1
+                        j1 = e_end
+                    else:
+                        j0 = b0
+                        j1 = b1
+                    for jj in range(j0, j1):
+                        j = np.uint64(jj)
+                        if gi and ghost[j]:
+                            continue
+                        rx = xi - xs[j]
+                        ry = yi - ys[j]
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rs2 or r2 < 1e-24:
+                            continue
+                        rr_ = math.sqrt(r2)
+                        wv, f = w_and_f(kernel, rr_, h)
+                        k = np.uint64(nc)
+                        nbr[k] = j
+                        wbuf[k] = wv
+                        fbuf[k] = f
+                        rbuf[k] = rr_
+                        nc += 1
+                # pass 2: each pair's terms, in the same order (the same sums)
+                for kk in range(nc):
+                    k = np.uint64(kk)
+                    j = nbr[k]
+                    wv = wbuf[k]
+                    f = fbuf[k]
+                    gj = ghost[j]
+                    rx = xi - xs[j]
+                    ry = yi - ys[j]
+                    r2 = rx * rx + ry * ry
+                    gx = rx * f
+                    gy = ry * f
+                    dvx = vxi - vxs[j]
+                    dvy = vyi - vys[j]
+                    mix = gi or gj
                     vr = dvx * rx + dvy * ry
                     if use_riemann:
                         rr = rhoi * rhos[j]
@@ -935,7 +1162,7 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                         else:
                             pt = (psl[i] + psl[j]) / rr
                         if vr < 0.0:
-                            du = -vr / math.sqrt(r2)
+                            du = -vr / rbuf[k]
                             pt += rc * min(eta_c * du, 1.0) * du / rr
                     elif mix:
                         pt = prci + prc[j]
@@ -974,7 +1201,7 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                             dd = dcoef * (rhod[i] - rhod[j] - hdr_d) * f
                         if use_riemann:
                             # (p_a - p_b - rho0 b . r_ab) / (rho0 c0) dW/dr, dW/dr = r F
-                            ddr = (pd[i] - pd[j] - hdr * c0 * c0) * inv_rc * f * math.sqrt(r2)
+                            ddr = (pd[i] - pd[j] - hdr * c0 * c0) * inv_rc * f * rbuf[k]
                     if not gi:
                         mj = ms[j]
                         vj = vol[j]
@@ -1001,6 +1228,38 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                         if gi:
                             out[j, 5] -= mi * px
                             out[j, 6] -= mi * py
+                    if acc_on:
+                        # slosh_fmu.renormal's sums, both sides (ghost-ghost pairs skipped)
+                        bxx = -f * rx * rx
+                        bxy = -f * rx * ry
+                        byy = -f * ry * ry
+                        drd = rhod[j] - rdi
+                        if not gi:
+                            vj = vol[j]
+                            a0 += vj * bxx
+                            a1 += vj * bxy
+                            a2 += vj * byy
+                            a3 += vj * drd * gx
+                            a4 += vj * drd * gy
+                        if not gj:
+                            out[j, 7] += voli * bxx
+                            out[j, 8] += voli * bxy
+                            out[j, 9] += voli * byy
+                            out[j, 10] += voli * drd * gx
+                            out[j, 11] += voli * drd * gy
+                        if shift_on:
+                            sw = _shift_weight(wv, inv_w0)
+                            if not gi:
+                                vj = vol[j]
+                                a5 += vj * sw * gx
+                                a6 += vj * sw * gy
+                                a7 += vj * gx
+                                a8 += vj * gy
+                            if not gj:
+                                out[j, 12] -= voli * sw * gx
+                                out[j, 13] -= voli * sw * gy
+                                out[j, 14] -= voli * gx
+                                out[j, 15] -= voli * gy
                 out[i, 0] += fx
                 out[i, 1] += fy
                 out[i, 2] += drho
@@ -1008,6 +1267,16 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                 out[i, 4] += xsy
                 out[i, 5] += wfx
                 out[i, 6] += wfy
+                if acc_on:
+                    out[i, 7] += a0
+                    out[i, 8] += a1
+                    out[i, 9] += a2
+                    out[i, 10] += a3
+                    out[i, 11] += a4
+                    out[i, 12] += a5
+                    out[i, 13] += a6
+                    out[i, 14] += a7
+                    out[i, 15] += a8
 
 
 @nb.njit(cache=True)
@@ -1062,6 +1331,16 @@ def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, star
                                ms, ghost, emu, start, pp, out)
 
 
+def _interactions_sym_dsph(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                           bounds, grd, rhod, out):
+    nblk = bounds.shape[0] - 1
+    for colour in range(2):
+        for b in nb.prange(nblk // 2):
+            k = 2 * b + colour
+            _interaction_block_dsph(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc,
+                                    vol, ms, ghost, emu, start, pp, grd, rhod, out)
+
+
 def _interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
                           bounds, xt, out):
     nblk = bounds.shape[0] - 1
@@ -1078,16 +1357,24 @@ gradient_sym = nb.njit(cache=True, parallel=True)(_gradient_sym)
 gradient_sym_serial = nb.njit(cache=True)(_serial_copy(_gradient_sym))
 interactions_sym = nb.njit(cache=True, parallel=True)(_interactions_sym)
 interactions_sym_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym))
+interactions_sym_dsph = nb.njit(cache=True, parallel=True)(_interactions_sym_dsph)
+interactions_sym_dsph_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym_dsph))
 interactions_sym_ext = nb.njit(cache=True, parallel=True)(_interactions_sym_ext)
 interactions_sym_ext_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym_ext))
 
 
 @nb.njit(cache=True)
-def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
+def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None,
+             grad_prev=None):
     """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
     particle, in input order, as an (n, 7) array (fx, fy, drho, xsph_x, xsph_y, wall_fx,
-    wall_fy; see :func:`interactions`), (n, 9) with the shifting sums of the ``delta-plus``
-    scheme in columns 7, 8, and the number of ghosts made.
+    wall_fy; see :func:`interactions`), and the number of ghosts made. With the
+    renormalised density diffusion or particle shifting the rates have 11 columns: 7, 8
+    the renormalised density gradient <grad rho>^L at this state (the next step's
+    ``grad_prev``: the diffusion then uses the gradient of the step before, computed in
+    this step's interaction pass instead of a pass of its own; without ``grad_prev`` it
+    runs :mod:`slosh_fmu.renormal`'s pass first), 9, 10 the shifting sum with the free-
+    surface treatment (zero without shifting).
 
     Steps: Tait pressures (eq. 12); mirror ghosts (SPEC §4; the lid's only near the lid);
     one cell sort of fluid and ghosts; data gathered in cell order with p/rho^2 and m/rho
@@ -1123,15 +1410,15 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     ext = (use_riemann or shift_on or (mu > 0.0 and pp[18] == 1)
            or (delta > 0.0 and (pp[15] == 1 or wall_table is not None or pp[20] != 0.0
                                 or pp[21] != 0.0 or rot)))
+    need_acc = (delta > 0.0 and pp[15] == 1) or shift_on
     if ext:
-        rhod, pd, grd, shift = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost,
-                                                gparent, gcode, start, pp, wall_table is not None,
-                                                bounds, parallel, False)
+        rhod, pd, grd = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
+                                         gcode, start, pp, wall_table is not None, bounds,
+                                         parallel, False, grad_prev)
     else:
         rhod = rhos
         pd = ps
         grd = np.zeros((1, 2))
-        shift = np.zeros((1, 2))
     if use_riemann:
         psc = np.empty(nt)
         for k in range(nt):
@@ -1152,10 +1439,21 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
             emu[k, 0] = f * (gk[0] - gk[3])
             emu[k, 1] = f * (gk[1] + gk[2])
             emu[k, 2] = f * (gk[3] - gk[0])
-    out_s = np.zeros((nt, 7))
+    out_s = np.zeros((nt, 16 if need_acc else 7))
     # the schemes' pair terms, or SPEC §2's alone (with the standard density diffusion in
     # an unaccelerated frame with the ghosts' hydrostatic pressure: the same sums)
-    if ext:
+    # the default scheme's path: the renormalised diffusion alone (ghosts' pressure, no
+    # shifting, no Riemann terms, no laplacian viscosity)
+    dsph = (delta > 0.0 and pp[15] == 1 and wall_table is None and not use_riemann
+            and not shift_on and not (mu > 0.0 and pp[18] == 1))
+    if dsph:
+        if parallel:
+            interactions_sym_dsph(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                                  bounds, grd, rhod, out_s)
+        else:
+            interactions_sym_dsph_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                                         start, pp, bounds, grd, rhod, out_s)
+    elif ext:
         xt = (rhod, pd, ps, psc, grd)
         if parallel:
             interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
@@ -1169,7 +1467,7 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     else:
         interactions_sym_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
                                 pp, bounds, out_s)
-    out = np.empty((n, 9 if shift_on else 7))
+    out = np.empty((n, 11 if need_acc else 7))
     for k in range(nt):
         o = order[k]
         if o < n:
@@ -1177,9 +1475,8 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
                 out[o, c] = out_s[k, c]
             out[o, 5] = ms[k] * out_s[k, 5]
             out[o, 6] = ms[k] * out_s[k, 6]
-            if shift_on:
-                out[o, 7] = shift[k, 0]
-                out[o, 8] = shift[k, 1]
+    if need_acc:
+        _scatter_scheme(out_s[:, 7:16], ghost, order, n, shift_on, out)
     if wall_table is not None:
         add_wall_field(x, y, m, length, height, gxb, gyb, h, rs, wall_table, out)
     return out, ng

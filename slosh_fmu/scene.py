@@ -79,6 +79,11 @@ PRESETS = {
     # inviscid case A grows an interior instability after ~1 s; 1.45 dx is stable.
     "clean": dict(kernel="wendland-c2", h_over_dx=1.5, xsph=0.0, artificial_viscosity=0.01,
                   delta_sph=0.1, wall="free-slip"),
+    # The default chosen by measurement (docs/liquid.md, benchmarks/liquid_schemes.py):
+    # Wendland C2 at h = 1.5 dx, the renormalised density diffusion of Antuono et al.
+    # (delta 0.1), no artificial viscosity, no XSPH.
+    "robust": dict(kernel="wendland-c2", h_over_dx=1.5, xsph=0.0, artificial_viscosity=0.0,
+                   delta_sph=0.1, wall="free-slip", scheme="delta-sph"),
 }
 
 

@@ -113,7 +113,7 @@ def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, he
                        margin, shift):
     """Half kick (v, rho), drift with XSPH (eq. 11) and, if ``shift = (c, cap)`` has
     c > 0, the particle shifting dr = -c U_max dt S of the ``delta-plus`` scheme (S in
-    rate columns 7, 8; |dr| <= cap), the wall guard on the half-step velocity, then the
+    rate columns 9, 10; |dr| <= cap), the wall guard on the half-step velocity, then the
     predicted v*, rho* at t + dt. Returns (vxh, vyh, rhoh, vxp, vyp, rhop, n_guard, jx,
     jy, jm)."""
     n = x.shape[0]
@@ -122,7 +122,7 @@ def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, he
     vyh = np.empty(n)
     rhoh = np.empty(n)
     sc = 0.0
-    if shift[0] > 0.0 and rates.shape[1] > 8:
+    if shift[0] > 0.0 and rates.shape[1] > 10:
         sc = shift[0] * math.sqrt(_max_sq(vx, vy)) * dt
     for i in range(n):
         a = vx[i] + h * ax[i]
@@ -133,8 +133,8 @@ def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, he
         x[i] += dt * (a + xsph * rates[i, 3])
         y[i] += dt * (b + xsph * rates[i, 4])
         if sc > 0.0:
-            sx = -sc * rates[i, 7]
-            sy = -sc * rates[i, 8]
+            sx = -sc * rates[i, 9]
+            sy = -sc * rates[i, 10]
             s2 = sx * sx + sy * sy
             if s2 > shift[1] * shift[1]:
                 f = shift[1] / math.sqrt(s2)
@@ -354,12 +354,18 @@ def _make_advance_kernel(linked_digest: str):
                     vxp = vxp[order]
                     vyp = vyp[order]
                     rhop = rhop[order]
+                    if rates.shape[1] > 7:  # the scheme's lagged density gradient
+                        rates = rates[order]
             gxb, gyb = to_body_jit(kphi, 0.0, -gravity)
             ppn = (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, xmin, ymin,
                    cell, ncx, ncy, pp[15], pp[16], pp[17], pp[18], pp[19], lacx, lacy, lom, lal,
                    pp[24], pp[25])
-            rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
-                                      parallel)
+            if rates.shape[1] > 7:
+                rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
+                                          parallel, None, rates[:, 7:9])
+            else:
+                rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
+                                          parallel)
             evx = vxp
             evy = vyp
             # second half (SPHSolver.complete): frame terms (eq. 9) at t + dt, second kick
@@ -491,8 +497,12 @@ class SPHSolver:
         return self._pp
 
     def _rates_at(self, x, y, vx, vy, rho, phi):
+        # the renormalised diffusion takes the density gradient of the step before (rate
+        # columns 7, 8; slosh_fmu.forces.evaluate), the first evaluation its own pass
+        grad_prev = self.rates[:, 7:9] if self.rates.shape[1] > 7 else None
         out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                           self.cfg.noslip, self._pair_tuple(phi), self.parallel, self._wall_table)
+                           self.cfg.noslip, self._pair_tuple(phi), self.parallel, self._wall_table,
+                           grad_prev)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)
