@@ -56,6 +56,7 @@ import numba as nb
 import numpy as np
 
 from .boundaries import count_ghosts, ghost_velocity_gradient, make_ghosts
+from .eos import density as tait_density
 from .kernels import dwdr, w_and_dwdr, w_and_f
 from .neighbours import build_cells, cell_of
 from .renormal import (NACC, _shift_weight, ghost_gradients, renorm_finish, renorm_gather, renorm_sym,
@@ -507,19 +508,15 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
 
     A fluid slot's are its own density and pressure. A ghost (image of particle k, tank
     point r_g) is compared through its parent continued hydrostatically with the apparent
-    gravity b = g' - a_e at the midpoint of r_g and r_k: rho_k + rho0 b.(r_g - r_k) / c0^2
-    and p_k + rho0 b.(r_g - r_k), so that a liquid in hydrostatic equilibrium has no
-    diffusive flux through the walls. The ``standard`` density diffusion keeps the
-    ghost's own density there, plus rho0 (b - g_ghost).(r_g - r_k) / c0^2 with g_ghost
-    the gravity the ghost's pressure was made with (SPEC §4: g'; the wall field's plain
-    mirror: 0): the same sums as SPEC §4's ghosts in a tank at rest."""
+    gravity b = g' - a_e at the midpoint of r_g and r_k: the pressure
+    p_k + rho_k b.(r_g - r_k) and its density by the inverse of eq. 12 (SPEC §4's
+    hydrostatic ghost with b in place of g'), so that a liquid in hydrostatic equilibrium
+    has no diffusive flux through the walls, the wall field's plain mirrors included
+    (``field``: unused, kept for the call's form)."""
     c0 = pp[3]
     rho0 = pp[4]
     hydro = rho0 / (c0 * c0)
-    exact = pp[15] == 1 or pp[16] != 0
     b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
-    ggx = 0.0 if field else pp[8]
-    ggy = 0.0 if field else pp[9]
     b_tait = rho0 * c0 * c0 / 7.0
     nt = xs.shape[0]
     riemann = pp[16] != 0
@@ -547,14 +544,12 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
         hb[k, 0] = hydro * bx
         hb[k, 1] = hydro * by
         rk = rho[par]
-        if exact:
-            rhod[k] = rk + hydro * (bx * dx + by * dy)
-        else:
-            rhod[k] = rhos[k] + hydro * ((bx - ggx) * dx + (by - ggy) * dy)
+        r = rk / rho0
+        r2 = r * r
+        pk = b_tait * (r2 * r2 * r2 * r - 1.0) + rk * (bx * dx + by * dy)
+        rhod[k] = tait_density(max(pk, -0.99 * b_tait), rho0, c0)
         if riemann:
-            r = rk / rho0
-            r2 = r * r
-            pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0) + rho0 * (bx * dx + by * dy)
+            pd[k] = pk
     return rhod, pd, hb
 
 
