@@ -17,7 +17,8 @@ Parts:
   sqrt(g d) at every 0.1 s sample, particles lost, the volume sum m/rho's drift;
 - ``decay``: 60 s of free decay of mode 1 (5 mm, linear theory's velocity field) at
   12 mm: frequency (fit and zero crossings) against linear theory, damping ratio;
-- ``violent``: paper-b (15 s), paper-c-500N-100kg (10 s, monolithic), a shallow tank
+- ``violent`` (and ``violent_height``, with c0 = 10 sqrt(2 g H) in place of the automatic
+  rule): paper-b (15 s), paper-c-500N-100kg (10 s, monolithic), a shallow tank
   (d = 0.06 m, H = 0.5 m) swayed at its omega_1 with D = 0.02 m (bores; 10 s, 6 mm), a
   70 % fill (d = 0.35 m, H = 0.5 m) swayed at its omega_1 with D = 0.03 m (lid impacts;
   10 s, 12 mm): whether the run reaches its end, the largest density error and Mach number;
@@ -199,15 +200,18 @@ def _violent_scenes():
     return out
 
 
-def part_violent(out, names, quick):
+def part_violent(out, names, quick, c0_rule="auto"):
     rows, lines = [], []
     scenes = _violent_scenes()
     for label, scene, runner in scenes:
         dx = 0.006 if label.startswith("shallow") else 0.012
         if quick:
             dx *= 2
+        # c0: the automatic rule, or 10 sqrt(2 g H) (the speed of a fall over the tank's height)
+        extra = {} if c0_rule == "auto" else {
+            "sound_speed": 10.0 * math.sqrt(2.0 * scene.liquid.gravity * scene.tank.height)}
         for name in names:
-            sph = SPHSettings.from_dict({"dx": dx, **CANDIDATES[name]})
+            sph = SPHSettings.from_dict({"dx": dx, **CANDIDATES[name], **extra})
             sc = dataclasses.replace(scene, sph=sph)
             dur = min(sc.duration, 3.0) if quick else sc.duration
             cpu0 = time.process_time()
@@ -221,12 +225,14 @@ def part_violent(out, names, quick):
             rows.append([label, name, dx, dur, t_end, ok, dens, c0, cpu, r.message[:100]])
             lines.append(f"| {label} | {name} | {t_end:.2f} / {dur:g} | {'yes' if ok else '**no**'} | "
                          f"{dens:.3f} | {c0:.1f} | {cpu:.0f} | {r.message[:70]} |")
-    _write_csv(out / "liquid_schemes_violent.csv",
+    tag = "" if c0_rule == "auto" else f"_{c0_rule}"
+    _write_csv(out / f"liquid_schemes_violent{tag}.csv",
                ["scene", "scheme", "dx_m", "duration_s", "t_end_s", "survived", "max_density_error",
                 "c0_m_s", "cpu_s", "outcome"], rows)
-    return ["## Violent scenes", "",
-            "The scene's own `[sph]` is replaced by the candidate's settings (automatic c0: "
-            "10 max(|v|, sqrt(g d), sqrt(a L))). Survived: the run reaches its end without a "
+    rule = ("automatic c0: 10 max(|v|, sqrt(g d), sqrt(a L))" if c0_rule == "auto" else
+            "c0 = 10 sqrt(2 g H), H the tank's height")
+    return [f"## Violent scenes ({'automatic c0' if c0_rule == 'auto' else 'c0 = 10 sqrt(2 g H)'})", "",
+            f"The scene's own `[sph]` is replaced by the candidate's settings ({rule}). Survived: the run reaches its end without a "
             "failed health check (density error 20 %, particles outside, time-step collapse).", "",
             "| scene | scheme | simulated (s) | survived | max density error | c0 (m/s) | CPU (s) | "
             "outcome |",
@@ -269,7 +275,7 @@ def part_cost(out, names, dx, repeats):
             "|---|---|---|---|", *lines, ""]
 
 
-PARTS = ("rest", "decay", "violent", "cost")
+PARTS = ("rest", "decay", "violent", "violent_height", "cost")
 
 
 def main(argv=None) -> None:
@@ -298,6 +304,8 @@ def main(argv=None) -> None:
             text = part_decay(out, names, dx, duration)
         elif p == "violent":
             text = part_violent(out, vnames, args.quick)
+        elif p == "violent_height":
+            text = part_violent(out, vnames, args.quick, "height")
         elif p == "cost":
             text = part_cost(out, [n for n in names if n != "paper"] if "clean" in names else
                              ["clean"] + names, dx, 3 if args.quick else args.repeats)
