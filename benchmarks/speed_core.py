@@ -11,7 +11,7 @@ Wendland C2 kernel (support 2h) and the paper's Gaussian (support 3h), both at h
 
    - ``1 thread``: the symmetric pair loops, serial build;
    - ``2 threads``: the symmetric pair loops, threaded (coloured column blocks);
-   - ``1 thread, gather``: the reference path ``pair_loop.evaluate_gather`` (every pair
+   - ``1 thread, gather``: the tests' gather oracle ``tests/gather_oracle.py`` (every pair
      visited from both sides) in the same solver;
    - ``2 threads, gather``: the reference path threaded (prange over particles).
 
@@ -54,6 +54,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # run from a checkout without `pip install -e .`
     sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))  # the gather loop, the tests' oracle
+
+from gather_oracle import evaluate_gather  # noqa: E402
 
 from slosh_fmu.mechanics.frame import frame_terms, relative_acceleration_from_rates  # noqa: E402
 from slosh_fmu.mechanics.motion import SwaySine  # noqa: E402
@@ -86,7 +89,7 @@ def set_mode(solver: SPHSolver, mode: str) -> None:
     two = mode.startswith("2") and ALL_THREADS > 1
     nb.set_num_threads(ALL_THREADS if two else 1)
     solver.parallel = two
-    solver_mod.evaluate = forces.evaluate_gather if "gather" in mode else forces.evaluate
+    solver_mod.evaluate = evaluate_gather if "gather" in mode else forces.evaluate
 
 
 def timed(fn, n: int) -> tuple[float, float]:
@@ -316,7 +319,7 @@ def report(runs, saves, argv) -> str:
          "µs per particle-step = time of one step / fluid particles (ghosts not counted): "
          "median over repeats (best repeat in brackets); one-thread modes in CPU time (the "
          "machine is shared: waiting for a core is not counted), two-thread modes in wall "
-         "time. `evaluate` = `pair_loop.evaluate` (or `evaluate_gather`) alone on the same "
+         "time. `evaluate` = `pair_loop.evaluate` (or the tests' `evaluate_gather`) alone on the same "
          "state; rest = step − evaluate.", ""]
     hdr = ["dx (mm)", "kernel", "particles", "mode", "step µs/p", "evaluate µs/p", "rest µs/p",
            "speed-up vs gather (same threads)"]

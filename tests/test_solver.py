@@ -1,4 +1,4 @@
-"""The SPH core in the tank frame (SPEC §2-5): rest, load consistency, frame terms.
+"""The SPH core in the tank frame (theory.md §1-§4): rest, load consistency, frame terms.
 
 Reduced resolutions keep the suite fast; each tolerance says what that resolution can
 resolve. Full-size comparisons are in benchmarks/validate_core.py.
@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from gather_oracle import evaluate_gather
 
 from slosh_fmu.mechanics.frame import Kinematics
 from slosh_fmu.mechanics.motion import (
@@ -79,7 +80,7 @@ def _moving_solver(**sph):
 
 @pytest.mark.parametrize("sph", [{"artificial_viscosity": 0.05}, {"preset": "paper"}])
 def test_dalembert_and_ghost_sum_agree_to_round_off(sph):
-    # SPEC §5: sum m a_abs - sum m g' equals the ghosts' force on the fluid, and the
+    # theory.md §4: sum m a_abs - sum m g' equals the ghosts' force on the fluid, and the
     # torques agree too when all pair forces are central (pressure, Monaghan AV).
     s, kin = _moving_solver(**sph)
     for _ in range(60):
@@ -222,7 +223,7 @@ def test_symmetric_pair_loop_equals_the_gather_loop(kernel, noslip):
     from slosh_fmu.sph import pair_loop as forces
     s, args = _scrambled_state(kernel)
     pp = tuple(s.pair_params(0.1))
-    ref, ng_ref = forces.evaluate_gather(*args, noslip, pp, False)
+    ref, ng_ref = evaluate_gather(*args, noslip, pp, False)
     assert np.any(args[1] > s.cfg.height - s.cfg.support_radius)  # lid ghosts exercised
     scale = np.max(np.abs(ref), axis=0)
     assert np.all(scale > 0)
@@ -237,7 +238,7 @@ def test_symmetric_pair_loop_without_optional_terms():
     from slosh_fmu.sph import pair_loop as forces
     s, args = _scrambled_state("wendland-c2", viscosity=0.0, av=0.0, delta=0.0, seed=2)
     pp = tuple(s.pair_params(-0.3))
-    ref, _ = forces.evaluate_gather(*args, False, pp, False)
+    ref, _ = evaluate_gather(*args, False, pp, False)
     out, _ = forces.evaluate(*args, False, pp, False)
     assert np.max(np.abs(out - ref) / np.max(np.abs(ref), axis=0)) < 1e-12
 

@@ -12,7 +12,9 @@ from slosh_fmu.scene.loader import load_scene
 from slosh_fmu.simulation.energy import EnergyLedger
 from slosh_fmu.simulation.monolithic import MonolithicSolver
 from slosh_fmu.sph.kernels import KERNELS
-from slosh_fmu.sph.pair_loop import evaluate, evaluate_gather
+from gather_oracle import evaluate_gather
+
+from slosh_fmu.sph.pair_loop import evaluate
 from slosh_fmu.sph.solver import SPHSolver
 from slosh_fmu.sph.wall_field import (
     add_wall_field,

@@ -178,7 +178,7 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("dt", 0.0, "s", "fixed SPH time step (0: adaptive from cfl and force_factor)"),
     _p("cfl", 0.2, None, "acoustic CFL number of the adaptive step"),
     _p("force_factor", 0.25, None, "factor of the force condition of the adaptive step"),
-    _p("xsph", 0.0, None, "XSPH factor of eq. 11 (paper 0.3)"),
+    _p("xsph", 0.0, None, "XSPH factor of theory.md eq. (11) (paper 0.3)"),
     _p("artificial_viscosity", 0.01, None, "Monaghan's artificial viscosity alpha (paper 0)"),
     _p("delta_sph", 0.1, None, "delta-SPH density diffusion (paper 0)"),
     _p("wall", "free-slip", None, "wall condition: free-slip or no-slip", "String"),

@@ -29,7 +29,8 @@ def sph_config(tank: Tank, liquid: Liquid, sph: SPHSettings, max_accel: float = 
         cfl=sph.cfl, force_factor=sph.force_factor, xsph=sph.xsph,
         artificial_viscosity=sph.artificial_viscosity, delta_sph=sph.delta_sph,
         noslip=sph.wall == "no-slip", density_error_limit=sph.density_error_limit,
-        wall_pressure=sph.wall_pressure)
+        wall_pressure=sph.wall_pressure, scheme=sph.scheme, riemann_limiter=sph.riemann_limiter,
+        shifting=sph.shifting, viscous_term=sph.viscous_term)
 
 
 def liquid_mass(scene) -> float:

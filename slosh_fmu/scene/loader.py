@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import tomllib
+from pathlib import Path
 
 from ..errors import ParameterError
 from .model import Body, Liquid, Output, Scene, SPHSettings, Tank, build_section

@@ -16,11 +16,11 @@ from dataclasses import dataclass, field
 
 from ..errors import ParameterError, check_choice, check_finite, check_positive, check_range
 from ..mechanics.rigid_body import JOINTS
-from ..sph import kernels
+from ..sph import kernels, schemes
 from .presets import PRESETS
 
 WALLS = ("free-slip", "no-slip")
-#: how the walls hold the hydrostatic pressure (SPEC §4; :mod:`slosh_fmu.sph.wall_field`)
+#: how the walls hold the hydrostatic pressure (theory.md §3; :mod:`slosh_fmu.sph.wall_field`)
 WALL_PRESSURES = ("ghost", "field")
 
 
@@ -70,14 +70,19 @@ class Liquid:
 
 @dataclass(frozen=True)
 class SPHSettings:
-    """Numerical settings (SPEC §2, §4).
+    """Numerical settings (theory.md §1, §4).
 
     ``dx`` particle spacing (m); ``kernel`` by name (:data:`slosh_fmu.sph.kernels.KERNELS`);
-    ``h_over_dx``; ``sound_speed`` c0 (m/s, 0 = automatic, SPEC §2); ``dt`` fixed time step
-    (s, 0 = adaptive from ``cfl`` and ``force_factor``); ``xsph`` the factor of eq. 11;
+    ``h_over_dx``; ``sound_speed`` c0 (m/s, 0 = automatic, theory.md §1); ``dt`` fixed time step
+    (s, 0 = adaptive from ``cfl`` and ``force_factor``); ``xsph`` the factor of theory.md eq. (11);
     ``artificial_viscosity`` Monaghan's alpha; ``delta_sph`` the density-diffusion delta;
-    ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
-    pressure: ``ghost`` (SPEC §4's hydrostatic mirror ghosts) or ``field`` (plain mirror
+    ``scheme`` the pair terms by name (:data:`slosh_fmu.sph.schemes.SCHEMES`: ``standard``,
+    ``delta-sph``, ``delta-plus``, ``riemann``; docs/liquid.md); ``riemann_limiter`` the
+    eta of the ``riemann`` scheme's dissipation limiter; ``shifting`` the factor of the
+    ``delta-plus`` scheme's particle shifting (1: Sun et al. 2017); ``viscous_term`` the
+    operator of the liquid's viscosity (``strain-rate``: theory.md eqs. (7)-(8); ``laplacian``: Morris
+    et al. 1997); ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
+    pressure: ``ghost`` (theory.md §3's hydrostatic mirror ghosts) or ``field`` (plain mirror
     ghosts plus the conservative wall field of :mod:`slosh_fmu.sph.wall_field`, which closes
     the inviscid energy budget); ``density_error_limit`` the blow-up check on
     max |rho/rho0 - 1|; ``preset`` names the defaults used for keys not given.
@@ -97,6 +102,10 @@ class SPHSettings:
     wall: str = "free-slip"
     density_error_limit: float = 0.2
     wall_pressure: str = "ghost"
+    scheme: str = "standard"
+    riemann_limiter: float = 3.0
+    shifting: float = 1.0
+    viscous_term: str = "strain-rate"
 
     def __post_init__(self):
         check_positive("sph.dx", self.dx)
@@ -113,6 +122,10 @@ class SPHSettings:
         check_choice("sph.wall", self.wall, WALLS)
         check_choice("sph.wall_pressure", self.wall_pressure, WALL_PRESSURES)
         check_range("sph.density_error_limit", self.density_error_limit, 0.0, 1.0, lo_open=True)
+        schemes.scheme_info(self.scheme)
+        check_range("sph.riemann_limiter", self.riemann_limiter, 0.0, 1e3)
+        check_range("sph.shifting", self.shifting, 0.0, 10.0)
+        schemes.viscous_kind(self.viscous_term)
 
     @classmethod
     def from_dict(cls, d: dict) -> "SPHSettings":

@@ -1,17 +1,17 @@
-"""SPH smoothing kernels in 2D (SPEC §2).
+"""SPH smoothing kernels in 2D (theory.md §1).
 
 Each kernel is a pair W(r, h), dW/dr(r, h) of numba functions, selected inside the pair
 loops by an integer id. The registry :data:`KERNELS` maps the public names to
 :class:`KernelInfo` (id and support radius in units of h); :func:`kernel_id` checks a name.
 
 - ``gaussian``: the paper's kernel W = exp(-(r/h)^2) / (pi h^2), truncated at r = 3h,
-  shifted so it reaches zero there and renormalised (SPEC §2 allows both):
+  shifted so it reaches zero there and renormalised (theory.md §1 allows both):
   W = C (exp(-q^2) - exp(-9)), C = 1 / (pi h^2 (1 - 10 exp(-9))).
 - ``wendland-c2``: W = 7/(4 pi h^2) (1 - q/2)^4 (2q + 1), support 2h.
 - ``cubic-spline``: the M4 B-spline, 10/(7 pi h^2) normalisation, support 2h (PySPH's
   ``CubicSpline``), for like-for-like comparisons.
 
-The gradient is grad_a W_ab = (r_a - r_b)/r_ab * dW/dr (SPEC §2, sign as corrected there).
+The gradient is grad_a W_ab = (r_a - r_b)/r_ab * dW/dr (theory.md §1, sign as corrected there).
 """
 
 from __future__ import annotations
@@ -124,7 +124,7 @@ def w_and_dwdr(kind: int, r: float, h: float):
 @nb.njit(cache=True, inline="always")
 def w_and_f(kind: int, r: float, h: float):
     """(W, F) with F = (1/r) dW/dr, the factor of the gradient grad_a W_ab = (r_a - r_b) F
-    (SPEC §2). Written without a division by r for the Gaussian and Wendland C2 (the
+    (theory.md §1). Written without a division by r for the Gaussian and Wendland C2 (the
     symmetric pair loop's inner work); zero outside the support."""
     inv_h = 1.0 / h  # loop-invariant in the pair loops: one multiplication per pair
     q = r * inv_h

@@ -1,45 +1,73 @@
-"""The SPH pair loops: continuity, momentum, XSPH, density diffusion (SPEC §2).
+"""The SPH pair loops: continuity, momentum, XSPH, density diffusion (theory.md §1).
 
 All loops run over particle data gathered in cell order (see :mod:`neighbours`).
-:func:`evaluate` (the solver's path) visits each pair once (the symmetric loops below:
-half the pairs, Newton's third law; threaded by coloured column blocks);
-:func:`evaluate_gather` is the reference path, a gather loop in which every fluid
-particle sums over all its fluid and ghost neighbours (each pair computed twice,
-parallel over particles without races). Both give the same rates to round-off.
+:func:`evaluate` visits each pair once (the symmetric loops below: half the pairs,
+Newton's third law; threaded by coloured column blocks). The tests hold a gather loop
+(every fluid particle sums over all its neighbours, each pair computed twice) as an
+independent oracle: both give the same rates to round-off.
 
 Per fluid particle a, with neighbours b (fluid or ghost), grad = grad_a W_ab:
 
-- continuity, eq. 5: drho_a = sum m_b (v_a - v_b) . grad;
-- momentum, eq. 6: f_a = - sum m_b (p_a/rho_a^2 + p_b/rho_b^2 + Pi_ab) grad
+- continuity, theory.md eq. (6): drho_a = sum m_b (v_a - v_b) . grad;
+- momentum, theory.md eq. (7): f_a = - sum m_b (p_a/rho_a^2 + p_b/rho_b^2 + Pi_ab) grad
   + sum m_b (mu eps_a/rho_a^2 + mu eps_b/rho_b^2) . grad, with pressures clamped at 0 in
-  fluid-ghost pairs (SPEC §4);
+  fluid-ghost pairs (theory.md §3);
 - Monaghan's artificial viscosity (optional): Pi_ab = -alpha c0 h (v_ab.r_ab) /
   ((r_ab^2 + 0.01 h^2) rho_bar) when v_ab.r_ab < 0;
 - delta-SPH density diffusion (optional, Molteni & Colagrossi 2009 with the hydrostatic
   part of the density difference removed, as in Fourtakas et al. 2019):
   drho_a += delta h c0 sum 2 (m_b/rho_b) (rho_a - rho_b - drho_H) (r_ab . grad) / r_ab^2,
   drho_H = rho0 (g' . r_ab) / c0^2 (the linearised hydrostatic density difference);
-- XSPH, eq. 11: the drift correction sum (m_b/rho_b) (v_b - v_a) W_ab (times the factor
+- XSPH, theory.md eq. (11): the drift correction sum (m_b/rho_b) (v_b - v_a) W_ab (times the factor
   varsigma applied by the solver);
 - the part of f_a due to ghosts alone, m_a * (...), summed into the wall force (the
-  independent check of the d'Alembert slosh force, SPEC §5).
-- strain rate, eq. 7 (first pass, only when mu > 0): the velocity gradient
+  independent check of the d'Alembert slosh force, theory.md §4).
+- strain rate, theory.md eq. (8) (first pass, only when mu > 0): the velocity gradient
   G_ab = sum (m_b/rho_b) (v_b - v_a)_b d_a W, from which eps = G + G^T - I tr G (2D
-  traceless part, SPEC §2).
+  traceless part, theory.md §1).
+
+The schemes of :mod:`slosh_fmu.sph.schemes` add (each only when switched on, the rest of the
+sums unchanged):
+
+- the hydrostatic part of the density difference from the apparent gravity
+  b = g' - a_e of the tank frame (theory.md §2) at the pair's midpoint: drho_H = rho0 (b . r_ab)
+  / c0^2; a ghost enters the density diffusion with its diffusion density (its parent's
+  density continued hydrostatically through the wall, see :func:`scheme_slots`);
+- ``delta-sph``: drho_H replaced by (<grad rho>_a + <grad rho>_b) . r_ab / 2 with the
+  renormalised density gradients of :mod:`slosh_fmu.sph.renormal` (Antuono et al. 2010);
+- ``riemann`` (Zhang, Hu & Adams 2017): the pressure term 2 P* / (rho_a rho_b) with
+  P* = (p_a + p_b)/2 + beta rho0 c0 du / 2, du = -v_ab . r_ab / r_ab (approach speed),
+  beta = min(eta max(du, 0) / c0, 1); continuity += rho_a V_b (dp_ab - rho0 b . r_ab)
+  / (rho0 c0) r_ab F (the dissipative part of U*, F = dW/dr / r);
+- the laplacian viscous term (Morris et al. 1997): f_a += m_b 2 mu r_ab^2 F v_ab /
+  (rho_a rho_b (r_ab^2 + 0.01 h^2));
+- with particle shifting, two more rate columns: Sun et al. (2017)'s shifting sum with
+  the free-surface treatment (:func:`slosh_fmu.sph.renormal.renorm_finish`).
 """
 
 from __future__ import annotations
 
 import math
-import types
 from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
+from .eos import GAMMA
+from .eos import density as tait_density
+from .eos import pressure as tait_pressure
 from .ghosts import count_ghosts, ghost_velocity_gradient, make_ghosts
-from .kernels import dwdr, w_and_dwdr, w_and_f
-from .neighbours import build_cells, cell_of
+from .kernels import w_and_f
+from .neighbours import build_cells
+from .renormal import (
+    NACC,
+    _shift_weight,
+    ghost_gradients,
+    renorm_finish,
+    renorm_sym,
+    renorm_sym_serial,
+)
+from .serial import serial_copy
 from .wall_field import add_wall_field
 
 
@@ -52,7 +80,11 @@ class PairParams(NamedTuple):
     kernel: kernel id; h: smoothing length; rs: support radius; c0, rho0: equation of
     state; mu: dynamic viscosity (Pa s); alpha: artificial viscosity coefficient; delta:
     density-diffusion coefficient; gxb, gyb: gravity in body components; grid: the cell
-    grid's xmin, ymin, cell, ncx, ncy.
+    grid's xmin, ymin, cell, ncx, ncy. The scheme (:mod:`slosh_fmu.sph.schemes`):
+    diffusion (DIFFUSION_*), riemann (1: on), eta (the Riemann limiter), viscous
+    (VISCOUS_*), shift_w0 (W(dx) of the shifting weight; 0: no shifting); the frame's
+    transport acceleration for the apparent gravity b = g' - a_e: acx, acy (A^T a_C),
+    omega, alpha_f (rad/s, rad/s^2) about C = (cmx, cmy) in tank coordinates.
     """
 
     kernel: int
@@ -70,149 +102,42 @@ class PairParams(NamedTuple):
     cell: float
     ncx: int
     ncy: int
+    diffusion: int = 0
+    riemann: int = 0
+    eta: float = 3.0
+    viscous: int = 0
+    shift_w0: float = 0.0
+    acx: float = 0.0
+    acy: float = 0.0
+    omega: float = 0.0
+    alpha_f: float = 0.0
+    cmx: float = 0.0
+    cmy: float = 0.0
 
 
-def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
-    """First pass (eq. 7): velocity gradient G (n, 4) = (Gxx, Gxy, Gyx, Gyy) per fluid slot."""
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
-    n = xs.shape[0]
-    inv = 1.0 / cell
-    rs2 = rs * rs
-    for i in nb.prange(n):
-        if ghost[i]:
-            continue
-        xi = xs[i]
-        yi = ys[i]
-        gxx = 0.0
-        gxy = 0.0
-        gyx = 0.0
-        gyy = 0.0
-        cx, cy = cell_of(xi, yi, xmin, ymin, inv, ncx, ncy)
-        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = ny * ncx + nx
-                for j in range(start[c], start[c + 1]):
-                    rx = xi - xs[j]
-                    ry = yi - ys[j]
-                    r2 = rx * rx + ry * ry
-                    if r2 >= rs2 or r2 < 1e-24:
-                        continue
-                    r = math.sqrt(r2)
-                    f = dwdr(kernel, r, h) / r * ms[j] / rhos[j]
-                    dvx = vxs[j] - vxs[i]
-                    dvy = vys[j] - vys[i]
-                    gxx += f * rx * dvx
-                    gxy += f * rx * dvy
-                    gyx += f * ry * dvx
-                    gyy += f * ry * dvy
-        out[i, 0] = gxx
-        out[i, 1] = gxy
-        out[i, 2] = gyx
-        out[i, 3] = gyy
+@nb.njit(cache=True, inline="always")
+def _core(pp):
+    """The first 15 pair parameters (those of theory.md §1's terms) as a tuple."""
+    return (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], pp[8], pp[9], pp[10], pp[11],
+            pp[12], pp[13], pp[14])
 
 
-def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, clip):
-    # p / rho^2 of every slot once, not once per pair
-    prho2 = np.empty(xs.shape[0])
-    for k in range(xs.shape[0]):
-        prho2[k] = ps[k] / (rhos[k] * rhos[k])
-    """Second pass: the rates of every fluid slot, written into ``out`` (n, 7):
-    (fx, fy, drho, xsph_x, xsph_y, wall_fx, wall_fy).
+@nb.njit(cache=True, inline="always")
+def _frame(pp):
+    """(b0x, b0y, omega, alpha, cmx, cmy, rot): the apparent gravity's uniform part
+    g' - A^T a_C and the rotation terms of a_e (rot: omega or alpha nonzero)."""
+    om = pp[22]
+    al = pp[23]
+    return pp[8] - pp[20], pp[9] - pp[21], om, al, pp[24], pp[25], om != 0.0 or al != 0.0
 
-    ``fx, fy``: interaction acceleration (body components, gravity and frame terms not
-    included); ``wall_f``: force of the ghosts on the particle (N/m); ``eps``: (n, 3)
-    strain rate (xx, xy, yy), read only when pp.mu > 0; ``clip``: fluid-ghost pairs with
-    both pressures clamped at 0 (no suction at the walls; not with the wall field).
-    """
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
-    n = xs.shape[0]
-    inv = 1.0 / cell
-    rs2 = rs * rs
-    viscous = mu > 0.0
-    use_av = alpha > 0.0
-    use_delta = delta > 0.0
-    dcoef = 2.0 * delta * h * c0
-    hydro = rho0 / (c0 * c0)
-    for i in nb.prange(n):
-        if ghost[i]:
-            continue
-        xi = xs[i]
-        yi = ys[i]
-        vxi = vxs[i]
-        vyi = vys[i]
-        rhoi = rhos[i]
-        pi_ = ps[i]
-        pi_pos = max(pi_, 0.0) if clip else pi_
-        inv_rhoi2 = 1.0 / (rhoi * rhoi)
-        mi = ms[i]
-        if viscous:
-            exxi = mu * eps[i, 0] * inv_rhoi2
-            exyi = mu * eps[i, 1] * inv_rhoi2
-            eyyi = mu * eps[i, 2] * inv_rhoi2
-        fx = 0.0
-        fy = 0.0
-        drho = 0.0
-        xsx = 0.0
-        xsy = 0.0
-        wfx = 0.0
-        wfy = 0.0
-        cx, cy = cell_of(xi, yi, xmin, ymin, inv, ncx, ncy)
-        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = ny * ncx + nx
-                for j in range(start[c], start[c + 1]):
-                    rx = xi - xs[j]
-                    ry = yi - ys[j]
-                    r2 = rx * rx + ry * ry
-                    if r2 >= rs2 or r2 < 1e-24:
-                        continue
-                    r = math.sqrt(r2)
-                    wv, dw = w_and_dwdr(kernel, r, h)
-                    dw /= r
-                    gx = rx * dw
-                    gy = ry * dw
-                    mj = ms[j]
-                    rhoj = rhos[j]
-                    dvx = vxi - vxs[j]
-                    dvy = vyi - vys[j]
-                    is_g = ghost[j]
-                    if is_g:
-                        pterm = pi_pos * inv_rhoi2 + (max(prho2[j], 0.0) if clip else prho2[j])
-                    else:
-                        pterm = pi_ * inv_rhoi2 + prho2[j]
-                    vr = dvx * rx + dvy * ry
-                    if use_av and vr < 0.0:
-                        mu_ab = h * vr / (r2 + 0.01 * h * h)
-                        pterm -= alpha * c0 * mu_ab / (0.5 * (rhoi + rhoj))
-                    ax = -mj * pterm * gx
-                    ay = -mj * pterm * gy
-                    if viscous:
-                        inv_rhoj2 = mu / (rhoj * rhoj)
-                        txx = exxi + eps[j, 0] * inv_rhoj2
-                        txy = exyi + eps[j, 1] * inv_rhoj2
-                        tyy = eyyi + eps[j, 2] * inv_rhoj2
-                        ax += mj * (txx * gx + txy * gy)
-                        ay += mj * (txy * gx + tyy * gy)
-                    fx += ax
-                    fy += ay
-                    if is_g:
-                        wfx += ax
-                        wfy += ay
-                    drho += mj * (dvx * gx + dvy * gy)
-                    vj = mj / rhoj
-                    if use_delta:
-                        drho_h = hydro * (gxb * rx + gyb * ry)
-                        drho += dcoef * vj * (rhoi - rhoj - drho_h) * (rx * gx + ry * gy) / r2
-                    wij = wv * vj
-                    xsx -= wij * dvx
-                    xsy -= wij * dvy
-        out[i, 0] = fx
-        out[i, 1] = fy
-        out[i, 2] = drho
-        out[i, 3] = xsx
-        out[i, 4] = xsy
-        out[i, 5] = mi * wfx
-        out[i, 6] = mi * wfy
+
+@nb.njit(cache=True, inline="always")
+def _apparent(b0x, b0y, om, al, cmx, cmy, xm, ym):
+    """b = g' - a_e at tank point (xm, ym): a_e = A^T a_C + alpha k x r' - omega^2 r'."""
+    rx = xm - cmx
+    ry = ym - cmy
+    w2 = om * om
+    return b0x + al * ry + w2 * rx, b0y - al * rx + w2 * ry
 
 
 # Each pair loop is compiled twice: threaded (prange over particles) and serial. Below
@@ -226,43 +151,21 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
 PARALLEL_MIN_PARTICLES = 500
 
 
-def _serial_copy(fn):
-    """``fn`` under another name, for its serial build. Numba's on-disk cache keys a
-    function by module, qualified name and line, not by its compile flags: two builds of
-    one Python function (threaded and serial) share one cache entry, and whichever was
-    saved last is loaded for both (the serial path then ran the threaded code, with all
-    its threads, on a busy machine 10-15x slower)."""
-    g = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__,
-                           fn.__closure__)
-    g.__qualname__ = fn.__qualname__ + "_serial"
-    g.__doc__ = fn.__doc__
-    return g
-
-
-velocity_gradient = nb.njit(cache=True, parallel=True)(_velocity_gradient)
-velocity_gradient_serial = nb.njit(cache=True)(_serial_copy(_velocity_gradient))
-interactions = nb.njit(cache=True, parallel=True)(_interactions)
-interactions_serial = nb.njit(cache=True)(_serial_copy(_interactions))
-
-
 @nb.njit(cache=True)
 def tait_pressures(rho, rho0, c0, out):
-    """Eq. 12 for every particle."""
-    b = rho0 * c0 * c0 / 7.0
+    """Tait's pressure (docs/theory.md eq. (9)) for every particle."""
     for i in range(rho.shape[0]):
-        r = rho[i] / rho0
-        r2 = r * r
-        out[i] = b * (r2 * r2 * r2 * r - 1.0)
+        out[i] = tait_pressure(rho[i], rho0, c0)
 
 
 @nb.njit(cache=True)
 def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, noslip, pp):
-    """Fluid particles and their mirror ghosts (SPEC §4) in one cell-ordered slot array:
+    """Fluid particles and their mirror ghosts (theory.md §3) in one cell-ordered slot array:
     Tait pressures (eq. 12), the ghosts (the lid's only near the lid), one cell sort, and
     every slot's position, velocity, density, pressure and mass gathered in cell order.
     Returns (n_ghost, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode):
     slot k holds particle order[k] (ghost order[k] - n when order[k] >= n)."""
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     n = x.shape[0]
     p = np.empty(n)
     tait_pressures(rho, rho0, c0, p)
@@ -333,54 +236,11 @@ def slot_gradients(order, n, grad_s, gparent, gcode, noslip):
     return out
 
 
-@nb.njit(cache=True)
-def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
-    """The reference path of :func:`evaluate` (the gather loops, every pair visited from
-    both sides): same arguments, same results to round-off. The liquid's right-hand side
-    at one state (SPEC §2, §4): every rate of every fluid particle, in input order, as an
-    (n, 7) array (see :func:`interactions`), and the number of ghosts made.
-
-    Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
-    together; data gathered in cell order; the strain-rate pass if mu > 0; the
-    interaction pass (threaded if ``parallel``); rates scattered back.
-    """
-    mu = pp[5]
-    n = x.shape[0]
-    ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
-    nt = n + ng
-    eps = np.zeros((nt, 3))
-    if mu > 0.0:
-        grad_s = np.zeros((nt, 4))
-        if parallel:
-            velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
-        else:
-            velocity_gradient_serial(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
-        gslot = slot_gradients(order, n, grad_s, gparent, gcode, noslip)
-        for k in range(nt):
-            gk = gslot[k]
-            eps[k, 0] = gk[0] - gk[3]
-            eps[k, 1] = gk[1] + gk[2]
-            eps[k, 2] = gk[3] - gk[0]
-    out_s = np.zeros((nt, 7))
-    if parallel:
-        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s, wall_table is None)
-    else:
-        interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s,
-                            wall_table is None)
-    out = np.empty((n, 7))
-    for k in range(nt):
-        o = order[k]
-        if o < n:
-            out[o, :] = out_s[k, :]
-    if wall_table is not None:
-        add_wall_field(x, y, m, length, height, pp[8], pp[9], pp[1], pp[2], wall_table, out)
-    return out, ng
 
 
 @nb.njit(cache=True)
 def _ghost_params(pp, wall_table):
-    """The pair parameters for the ghosts: as given (SPEC §4's hydrostatic mirror), or
+    """The pair parameters for the ghosts: as given (theory.md §3's hydrostatic mirror), or
     with gravity zero (the plain mirror) when the wall field (:mod:`slosh_fmu.sph.wall_field`)
     takes the hydrostatic correction's place."""
     gxb = pp[8]
@@ -390,6 +250,117 @@ def _ghost_params(pp, wall_table):
         gyb = 0.0 * gyb
     return (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, pp[10], pp[11],
             pp[12], pp[13], pp[14])
+
+
+@nb.njit(cache=True)
+def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
+    """The scheme's slot arrays (rhod, pd, hb): every slot's diffusion density and, for
+    the ``riemann`` scheme, its pressure for the dissipative flux, and each ghost's
+    hydrostatic density gradient (nt, 2) (for :func:`slosh_fmu.sph.renormal.ghost_gradients`).
+
+    A fluid slot's are its own density and pressure. A ghost (image of particle k, tank
+    point r_g) is compared through its parent continued hydrostatically with the apparent
+    gravity b = g' - a_e at the midpoint of r_g and r_k: the pressure
+    p_k + rho_k b.(r_g - r_k) and its density by the inverse of theory.md eq. (9) (theory.md §3's
+    hydrostatic ghost with b in place of g'), so that a liquid in hydrostatic equilibrium
+    has no diffusive flux through the walls, the wall field's plain mirrors included
+    (``field``: unused, kept for the call's form)."""
+    c0 = pp[3]
+    rho0 = pp[4]
+    hydro = rho0 / (c0 * c0)
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    b_tait = rho0 * c0 * c0 / GAMMA
+    nt = xs.shape[0]
+    riemann = pp[16] != 0
+    rhod = np.empty(nt)
+    pd = np.empty(nt if riemann else 1)
+    hb = np.zeros((nt, 2))
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            rhod[k] = rhos[k]
+            if riemann:
+                r = rhos[k] / rho0
+                r2 = r * r
+                pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0)
+            continue
+        par = gparent[o - n]
+        dx = xs[k] - x[par]
+        dy = ys[k] - y[par]
+        if rot:
+            bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xs[k] + x[par]),
+                               0.5 * (ys[k] + y[par]))
+        else:
+            bx = b0x
+            by = b0y
+        hb[k, 0] = hydro * bx
+        hb[k, 1] = hydro * by
+        rk = rho[par]
+        r = rk / rho0
+        r2 = r * r
+        pk = b_tait * (r2 * r2 * r2 * r - 1.0) + rk * (bx * dx + by * dy)
+        rhod[k] = tait_density(max(pk, -0.99 * b_tait), rho0, c0)
+        if riemann:
+            pd[k] = pk
+    return rhod, pd, hb
+
+
+@nb.njit(cache=True)
+def _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds, parallel):
+    """:mod:`slosh_fmu.sph.renormal`'s sums (nt, NACC) at this state: the symmetric pass."""
+    acc = np.zeros((xs.shape[0], NACC))
+    inv_w0 = 1.0 / pp[19] if pp[19] > 0.0 else 0.0
+    if parallel:
+        renorm_sym(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14], inv_w0,
+                   bounds, acc)
+    else:
+        renorm_sym_serial(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14],
+                          inv_w0, bounds, acc)
+    return acc
+
+
+@nb.njit(cache=True)
+def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
+                     field, bounds, parallel, grad_prev=None):
+    """The scheme's per-slot arrays for the pair pass: (rhod, pd, grd) of
+    :func:`scheme_slots` and the density gradients grd (nt, 2) of the renormalised
+    diffusion ((1, 2) placeholder without it): the fluid slots' from ``grad_prev``
+    ((n, 2), input order: the gradient of the step before, which the interaction pass
+    itself renews), or, without it, from :mod:`slosh_fmu.sph.renormal`'s pass at this state;
+    the ghosts' from their parents."""
+    rhod, pd, hb = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
+    nt = xs.shape[0]
+    if not (pp[7] > 0.0 and pp[15] == 1):
+        return rhod, pd, np.zeros((1, 2))
+    grd = np.zeros((nt, 2))
+    if grad_prev is None:
+        acc = _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds, parallel)
+        renorm_finish(acc, ghost, False, grd, np.zeros((1, 2)))
+    else:
+        for k in range(nt):
+            o = order[k]
+            if o < n:
+                grd[k, 0] = grad_prev[o, 0]
+                grd[k, 1] = grad_prev[o, 1]
+    ghost_gradients(order, n, grd, gparent, gcode, hb[:, 0], hb[:, 1], grd)
+    return rhod, pd, grd
+
+
+@nb.njit(cache=True)
+def _scatter_scheme(acc, ghost, order, n, shift_on, out):
+    """Columns 7-10 of the rates (input order): the density gradient and the shifting sum
+    made from :mod:`slosh_fmu.sph.renormal`'s sums ``acc`` (slot order)."""
+    nt = acc.shape[0]
+    grd = np.zeros((nt, 2))
+    shift = np.zeros((nt, 2))
+    renorm_finish(acc, ghost, shift_on, grd, shift)
+    for k in range(nt):
+        o = order[k]
+        if o < n:
+            out[o, 7] = grd[k, 0]
+            out[o, 8] = grd[k, 1]
+            out[o, 9] = shift[k, 0]
+            out[o, 10] = shift[k, 1]
 
 
 # ------------------------------------------------------------------ symmetric pair loops
@@ -490,7 +461,7 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
     (fx, fy, drho, xsph_x, xsph_y, wall_fx / m, wall_fy / m) of every pair to both
     sides. ``pr``/``prc``: p/rho^2 and its copy clamped at 0 (fluid-ghost pairs);
     ``vol`` = m/rho; ``emu`` (n, 3): mu eps/rho^2 per slot (read only when mu > 0)."""
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     rs2 = rs * rs
     viscous = mu > 0.0
     use_av = alpha > 0.0
@@ -631,6 +602,426 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
 
 
 @nb.njit(cache=True)
+def _interaction_block_dsph(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                            start, pp, grd, rhod, out):
+    """:func:`_interaction_block` with the ``delta-sph`` scheme's renormalised density
+    diffusion (slot density gradients ``grd``, the step before's) and the sums of
+    :mod:`slosh_fmu.sph.renormal` for the next step's gradient (``out`` columns 7-11): the
+    default scheme's path, without the other schemes' terms (see
+    :func:`_interaction_block_ext`)."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
+    rs2 = rs * rs
+    viscous = mu > 0.0
+    use_av = alpha > 0.0
+    use_delta = delta > 0.0
+    dcoef = 2.0 * delta * h * c0
+    av_c = alpha * c0 * h
+    eps_h2 = 0.01 * h * h
+    # Unsigned slot indices: numba then drops the negative-index wraparound of every
+    # array access in the pair body (with the two passes, 20-30 % of the loop's time).
+    nbr = np.empty(xs.shape[0], np.uint64)
+    wbuf = np.empty(xs.shape[0])
+    fbuf = np.empty(xs.shape[0])
+    for cy in range(ncy):
+        for cx in range(xa, xb):
+            cc = cy * ncx + cx
+            if start[cc] == start[cc + 1]:
+                continue
+            e_end, b0, b1 = _stencil_ranges(cc, cx, cy, ncx, ncy, start)
+            for ii in range(start[cc], start[cc + 1]):
+                i = np.uint64(ii)
+                gi = ghost[i]
+                xi = xs[i]
+                yi = ys[i]
+                vxi = vxs[i]
+                vyi = vys[i]
+                rhoi = rhos[i]
+                pri = pr[i]
+                prci = prc[i]
+                voli = vol[i]
+                mi = ms[i]
+                exxi = 0.0
+                exyi = 0.0
+                eyyi = 0.0
+                if viscous:
+                    exxi = emu[i, 0]
+                    exyi = emu[i, 1]
+                    eyyi = emu[i, 2]
+                fx = 0.0
+                fy = 0.0
+                drho = 0.0
+                xsx = 0.0
+                xsy = 0.0
+                wfx = 0.0
+                wfy = 0.0
+                rdi = rhod[i]
+                a0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+                a3 = 0.0
+                a4 = 0.0
+                # pass 1: the neighbours within the support, with their kernel values
+                # (the Gaussian's exp call then sits in a short loop: the long pair body
+                # below keeps its values in registers instead of spilling them around it)
+                nc = 0
+                for part in range(2):
+                    if part == 0:
+                        j0 = ii + 1
+                        j1 = e_end
+                    else:
+                        j0 = b0
+                        j1 = b1
+                    for jj in range(j0, j1):
+                        j = np.uint64(jj)
+                        if gi and ghost[j]:
+                            continue
+                        rx = xi - xs[j]
+                        ry = yi - ys[j]
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rs2 or r2 < 1e-24:
+                            continue
+                        wv, f = w_and_f(kernel, math.sqrt(r2), h)
+                        k = np.uint64(nc)
+                        nbr[k] = j
+                        wbuf[k] = wv
+                        fbuf[k] = f
+                        nc += 1
+                # pass 2: each pair's terms, in the same order (the same sums)
+                for kk in range(nc):
+                    k = np.uint64(kk)
+                    j = nbr[k]
+                    wv = wbuf[k]
+                    f = fbuf[k]
+                    gj = ghost[j]
+                    rx = xi - xs[j]
+                    ry = yi - ys[j]
+                    r2 = rx * rx + ry * ry
+                    gx = rx * f
+                    gy = ry * f
+                    dvx = vxi - vxs[j]
+                    dvy = vyi - vys[j]
+                    mix = gi or gj
+                    if mix:
+                        pt = prci + prc[j]
+                    else:
+                        pt = pri + pr[j]
+                    vr = dvx * rx + dvy * ry
+                    if use_av and vr < 0.0:
+                        pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
+                    # the pair's force per unit m_b on a (and per unit m_a on b, negated)
+                    px = -pt * gx
+                    py = -pt * gy
+                    if viscous:
+                        txx = exxi + emu[j, 0]
+                        txy = exyi + emu[j, 1]
+                        tyy = eyyi + emu[j, 2]
+                        px += txx * gx + txy * gy
+                        py += txy * gx + tyy * gy
+                    dr = dvx * gx + dvy * gy
+                    dd = 0.0
+                    if use_delta:
+                        hdr = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                        dd = dcoef * (rdi - rhod[j] - hdr) * f
+                    bxx = -f * rx * rx
+                    bxy = -f * rx * ry
+                    byy = -f * ry * ry
+                    drd = rhod[j] - rdi
+                    if not gi:
+                        mj = ms[j]
+                        vj = vol[j]
+                        fx += mj * px
+                        fy += mj * py
+                        drho += mj * dr + vj * dd
+                        a0 += vj * bxx
+                        a1 += vj * bxy
+                        a2 += vj * byy
+                        a3 += vj * drd * gx
+                        a4 += vj * drd * gy
+                        wj = wv * vj
+                        xsx -= wj * dvx
+                        xsy -= wj * dvy
+                        if gj:
+                            wfx += mj * px
+                            wfy += mj * py
+                    if not gj:
+                        out[j, 0] -= mi * px
+                        out[j, 1] -= mi * py
+                        out[j, 2] += mi * dr - voli * dd
+                        out[j, 7] += voli * bxx
+                        out[j, 8] += voli * bxy
+                        out[j, 9] += voli * byy
+                        out[j, 10] += voli * drd * gx
+                        out[j, 11] += voli * drd * gy
+                        wi = wv * voli
+                        out[j, 3] += wi * dvx
+                        out[j, 4] += wi * dvy
+                        if gi:
+                            out[j, 5] -= mi * px
+                            out[j, 6] -= mi * py
+                out[i, 0] += fx
+                out[i, 1] += fy
+                out[i, 2] += drho
+                out[i, 3] += xsx
+                out[i, 4] += xsy
+                out[i, 5] += wfx
+                out[i, 6] += wfy
+                out[i, 7] += a0
+                out[i, 8] += a1
+                out[i, 9] += a2
+                out[i, 10] += a3
+                out[i, 11] += a4
+
+
+@nb.njit(cache=True)
+def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                           start, pp, xt, out):
+    """:func:`_interaction_block` with the schemes' terms (:mod:`slosh_fmu.sph.schemes`):
+    the same sums when they are off (a separate function, so that theory.md §1's path keeps
+    its compiled code). ``xt``: the scheme's slot arrays (rhod, pd, p, p clamped, grd)
+    of :func:`scheme_gradients` (read only by the terms switched on); ``emu`` is read
+    only with the strain-rate viscous term. With the renormalised diffusion or shifting,
+    ``out`` has 16 columns: 7-15 the sums of :mod:`slosh_fmu.sph.renormal` (B, G, S, K) at
+    this state, from which :func:`evaluate` makes the next step's density gradient."""
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
+    renorm = pp[15] == 1
+    use_riemann = pp[16] != 0
+    eta_c = pp[17] / c0
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    rhod, pd, psl, psc, grd = xt
+    rs2 = rs * rs
+    viscous = mu > 0.0 and pp[18] == 0
+    laplacian = mu > 0.0 and pp[18] == 1
+    mu2 = 2.0 * mu
+    use_av = alpha > 0.0
+    use_delta = delta > 0.0
+    dcoef = 2.0 * delta * h * c0
+    hydro = rho0 / (c0 * c0)
+    hgx = hydro * b0x
+    hgy = hydro * b0y
+    rc = rho0 * c0
+    inv_rc = 1.0 / rc
+    shift_on = pp[19] > 0.0
+    inv_w0 = 1.0 / pp[19] if shift_on else 0.0
+    acc_on = (use_delta and renorm) or shift_on
+    av_c = alpha * c0 * h
+    eps_h2 = 0.01 * h * h
+    # Unsigned slot indices: numba then drops the negative-index wraparound of every
+    # array access in the pair body (with the two passes, 20-30 % of the loop's time).
+    nbr = np.empty(xs.shape[0], np.uint64)
+    wbuf = np.empty(xs.shape[0])
+    fbuf = np.empty(xs.shape[0])
+    rbuf = np.empty(xs.shape[0])
+    for cy in range(ncy):
+        for cx in range(xa, xb):
+            cc = cy * ncx + cx
+            if start[cc] == start[cc + 1]:
+                continue
+            e_end, b0, b1 = _stencil_ranges(cc, cx, cy, ncx, ncy, start)
+            for ii in range(start[cc], start[cc + 1]):
+                i = np.uint64(ii)
+                gi = ghost[i]
+                xi = xs[i]
+                yi = ys[i]
+                vxi = vxs[i]
+                vyi = vys[i]
+                rhoi = rhos[i]
+                pri = pr[i]
+                prci = prc[i]
+                voli = vol[i]
+                mi = ms[i]
+                exxi = 0.0
+                exyi = 0.0
+                eyyi = 0.0
+                if viscous:
+                    exxi = emu[i, 0]
+                    exyi = emu[i, 1]
+                    eyyi = emu[i, 2]
+                fx = 0.0
+                fy = 0.0
+                drho = 0.0
+                xsx = 0.0
+                xsy = 0.0
+                wfx = 0.0
+                wfy = 0.0
+                rdi = rhod[i]
+                a0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+                a3 = 0.0
+                a4 = 0.0
+                a5 = 0.0
+                a6 = 0.0
+                a7 = 0.0
+                a8 = 0.0
+                # pass 1: the neighbours within the support, with their kernel values
+                # (the Gaussian's exp call then sits in a short loop: the long pair body
+                # below keeps its values in registers instead of spilling them around it)
+                nc = 0
+                for part in range(2):
+                    if part == 0:
+                        j0 = ii + 1
+                        j1 = e_end
+                    else:
+                        j0 = b0
+                        j1 = b1
+                    for jj in range(j0, j1):
+                        j = np.uint64(jj)
+                        if gi and ghost[j]:
+                            continue
+                        rx = xi - xs[j]
+                        ry = yi - ys[j]
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rs2 or r2 < 1e-24:
+                            continue
+                        rr_ = math.sqrt(r2)
+                        wv, f = w_and_f(kernel, rr_, h)
+                        k = np.uint64(nc)
+                        nbr[k] = j
+                        wbuf[k] = wv
+                        fbuf[k] = f
+                        rbuf[k] = rr_
+                        nc += 1
+                # pass 2: each pair's terms, in the same order (the same sums)
+                for kk in range(nc):
+                    k = np.uint64(kk)
+                    j = nbr[k]
+                    wv = wbuf[k]
+                    f = fbuf[k]
+                    gj = ghost[j]
+                    rx = xi - xs[j]
+                    ry = yi - ys[j]
+                    r2 = rx * rx + ry * ry
+                    gx = rx * f
+                    gy = ry * f
+                    dvx = vxi - vxs[j]
+                    dvy = vyi - vys[j]
+                    mix = gi or gj
+                    vr = dvx * rx + dvy * ry
+                    if use_riemann:
+                        rr = rhoi * rhos[j]
+                        if mix:
+                            pt = (psc[i] + psc[j]) / rr
+                        else:
+                            pt = (psl[i] + psl[j]) / rr
+                        if vr < 0.0:
+                            du = -vr / rbuf[k]
+                            pt += rc * min(eta_c * du, 1.0) * du / rr
+                    elif mix:
+                        pt = prci + prc[j]
+                    else:
+                        pt = pri + pr[j]
+                    if use_av and vr < 0.0:
+                        pt -= av_c * vr / ((r2 + eps_h2) * 0.5 * (rhoi + rhos[j]))
+                    # the pair's force per unit m_b on a (and per unit m_a on b, negated)
+                    px = -pt * gx
+                    py = -pt * gy
+                    if viscous:
+                        txx = exxi + emu[j, 0]
+                        txy = exyi + emu[j, 1]
+                        tyy = eyyi + emu[j, 2]
+                        px += txx * gx + txy * gy
+                        py += txy * gx + tyy * gy
+                    if laplacian:
+                        kv = mu2 * r2 * f / ((r2 + eps_h2) * rhoi * rhos[j])
+                        px += kv * dvx
+                        py += kv * dvy
+                    dr = dvx * gx + dvy * gy
+                    dd = 0.0
+                    ddr = 0.0
+                    if use_delta or use_riemann:
+                        if rot:
+                            bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
+                                               0.5 * (yi + ys[j]))
+                            hdr = hydro * (bx * rx + by * ry)
+                        else:
+                            hdr = hgx * rx + hgy * ry
+                        if use_delta:
+                            if renorm:
+                                hdr_d = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                            else:
+                                hdr_d = hdr
+                            dd = dcoef * (rhod[i] - rhod[j] - hdr_d) * f
+                        if use_riemann:
+                            # (p_a - p_b - rho0 b . r_ab) / (rho0 c0) dW/dr, dW/dr = r F
+                            ddr = (pd[i] - pd[j] - hdr * c0 * c0) * inv_rc * f * rbuf[k]
+                    if not gi:
+                        mj = ms[j]
+                        vj = vol[j]
+                        fx += mj * px
+                        fy += mj * py
+                        drho += mj * dr + vj * dd
+                        if use_riemann:
+                            drho += vj * rhoi * ddr
+                        wj = wv * vj
+                        xsx -= wj * dvx
+                        xsy -= wj * dvy
+                        if gj:
+                            wfx += mj * px
+                            wfy += mj * py
+                    if not gj:
+                        out[j, 0] -= mi * px
+                        out[j, 1] -= mi * py
+                        out[j, 2] += mi * dr - voli * dd
+                        if use_riemann:
+                            out[j, 2] -= voli * rhos[j] * ddr
+                        wi = wv * voli
+                        out[j, 3] += wi * dvx
+                        out[j, 4] += wi * dvy
+                        if gi:
+                            out[j, 5] -= mi * px
+                            out[j, 6] -= mi * py
+                    if acc_on:
+                        # slosh_fmu.sph.renormal's sums, both sides (ghost-ghost pairs skipped)
+                        bxx = -f * rx * rx
+                        bxy = -f * rx * ry
+                        byy = -f * ry * ry
+                        drd = rhod[j] - rdi
+                        if not gi:
+                            vj = vol[j]
+                            a0 += vj * bxx
+                            a1 += vj * bxy
+                            a2 += vj * byy
+                            a3 += vj * drd * gx
+                            a4 += vj * drd * gy
+                        if not gj:
+                            out[j, 7] += voli * bxx
+                            out[j, 8] += voli * bxy
+                            out[j, 9] += voli * byy
+                            out[j, 10] += voli * drd * gx
+                            out[j, 11] += voli * drd * gy
+                        if shift_on:
+                            sw = _shift_weight(wv, inv_w0)
+                            if not gi:
+                                vj = vol[j]
+                                a5 += vj * sw * gx
+                                a6 += vj * sw * gy
+                                a7 += vj * gx
+                                a8 += vj * gy
+                            if not gj:
+                                out[j, 12] -= voli * sw * gx
+                                out[j, 13] -= voli * sw * gy
+                                out[j, 14] -= voli * gx
+                                out[j, 15] -= voli * gy
+                out[i, 0] += fx
+                out[i, 1] += fy
+                out[i, 2] += drho
+                out[i, 3] += xsx
+                out[i, 4] += xsy
+                out[i, 5] += wfx
+                out[i, 6] += wfy
+                if acc_on:
+                    out[i, 7] += a0
+                    out[i, 8] += a1
+                    out[i, 9] += a2
+                    out[i, 10] += a3
+                    out[i, 11] += a4
+                    out[i, 12] += a5
+                    out[i, 13] += a6
+                    out[i, 14] += a7
+                    out[i, 15] += a8
+
+
+@nb.njit(cache=True)
 def column_blocks(start, ncx, ncy, nblocks):
     """Boundaries (nblocks + 1) of column blocks of about equal particle counts, each at
     least two columns wide (the colouring's condition); fewer blocks if the grid is
@@ -663,7 +1054,7 @@ def column_blocks(start, ncx, ncy, nblocks):
 
 
 def _gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, out):
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     nblk = bounds.shape[0] - 1
     for colour in range(2):
         for b in nb.prange(nblk // 2):
@@ -682,29 +1073,61 @@ def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, star
                                ms, ghost, emu, start, pp, out)
 
 
+def _interactions_sym_dsph(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                           bounds, grd, rhod, out):
+    nblk = bounds.shape[0] - 1
+    for colour in range(2):
+        for b in nb.prange(nblk // 2):
+            k = 2 * b + colour
+            _interaction_block_dsph(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc,
+                                    vol, ms, ghost, emu, start, pp, grd, rhod, out)
+
+
+def _interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                          bounds, xt, out):
+    nblk = bounds.shape[0] - 1
+    for colour in range(2):
+        for b in nb.prange(nblk // 2):
+            k = 2 * b + colour
+            _interaction_block_ext(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc,
+                                   vol, ms, ghost, emu, start, pp, xt, out)
+
+
 #: column blocks of the threaded symmetric loops (half of them run at once)
 SYM_BLOCKS = 8
 gradient_sym = nb.njit(cache=True, parallel=True)(_gradient_sym)
-gradient_sym_serial = nb.njit(cache=True)(_serial_copy(_gradient_sym))
+gradient_sym_serial = nb.njit(cache=True)(serial_copy(_gradient_sym))
 interactions_sym = nb.njit(cache=True, parallel=True)(_interactions_sym)
-interactions_sym_serial = nb.njit(cache=True)(_serial_copy(_interactions_sym))
+interactions_sym_serial = nb.njit(cache=True)(serial_copy(_interactions_sym))
+interactions_sym_dsph = nb.njit(cache=True, parallel=True)(_interactions_sym_dsph)
+interactions_sym_dsph_serial = nb.njit(cache=True)(serial_copy(_interactions_sym_dsph))
+interactions_sym_ext = nb.njit(cache=True, parallel=True)(_interactions_sym_ext)
+interactions_sym_ext_serial = nb.njit(cache=True)(serial_copy(_interactions_sym_ext))
 
 
 @nb.njit(cache=True)
-def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None):
-    """The liquid's right-hand side at one state (SPEC §2, §4): every rate of every fluid
+def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None,
+             grad_prev=None):
+    """The liquid's right-hand side at one state (theory.md §1, §4): every rate of every fluid
     particle, in input order, as an (n, 7) array (fx, fy, drho, xsph_x, xsph_y, wall_fx,
-    wall_fy; see :func:`interactions`), and the number of ghosts made.
+    wall_fy; see :func:`interactions`), and the number of ghosts made. With the
+    renormalised density diffusion or particle shifting the rates have 11 columns: 7, 8
+    the renormalised density gradient <grad rho>^L at this state (the next step's
+    ``grad_prev``: the diffusion then uses the gradient of the step before, computed in
+    this step's interaction pass instead of a pass of its own; without ``grad_prev`` it
+    runs :mod:`slosh_fmu.sph.renormal`'s pass first), 9, 10 the shifting sum with the free-
+    surface treatment (zero without shifting).
 
-    Steps: Tait pressures (eq. 12); mirror ghosts (SPEC §4; the lid's only near the lid);
+    Steps: Tait pressures (eq. 12); mirror ghosts (theory.md §3; the lid's only near the lid);
     one cell sort of fluid and ghosts; data gathered in cell order with p/rho^2 and m/rho
-    once per slot; the symmetric strain-rate pass if mu > 0 (eq. 7); the symmetric
-    interaction pass (eqs. 5, 6, 11; threaded by coloured column blocks if ``parallel``);
-    rates scattered back. :func:`evaluate_gather` is the reference path. With a
-    ``wall_table`` (:func:`slosh_fmu.sph.wall_field.field_table`) the ghosts are plain mirrors
-    and the wall field (F1) of :mod:`slosh_fmu.sph.wall_field` is added instead.
+    once per slot; the scheme's slot arrays and renormalisation pass
+    (:func:`scheme_gradients`); the symmetric strain-rate pass if mu > 0 (eq. 7); the
+    symmetric interaction pass (eqs. 5, 6, 11; threaded by coloured column blocks if
+    ``parallel``); rates scattered back. The tests' gather loop is its oracle.
+    With a ``wall_table`` (:func:`slosh_fmu.sph.wall_field.field_table`) the ghosts are plain
+    mirrors and the wall field (F1) of :mod:`slosh_fmu.sph.wall_field` is added instead.
     """
-    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = pp
+    kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     n = x.shape[0]
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
         x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
@@ -723,8 +1146,29 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
         bounds = column_blocks(start, ncx, ncy, SYM_BLOCKS)
     else:
         bounds = np.array([0, ncx, ncx], np.int64)  # one block (the second is empty)
-    emu = np.zeros((nt if mu > 0.0 else 1, 3))
-    if mu > 0.0:
+    use_riemann = pp[16] != 0
+    shift_on = pp[19] > 0.0
+    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    ext = (use_riemann or shift_on or (mu > 0.0 and pp[18] == 1)
+           or (delta > 0.0 and (pp[15] == 1 or wall_table is not None or pp[20] != 0.0
+                                or pp[21] != 0.0 or rot)))
+    need_acc = (delta > 0.0 and pp[15] == 1) or shift_on
+    if ext:
+        rhod, pd, grd = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
+                                         gcode, start, pp, wall_table is not None, bounds,
+                                         parallel, grad_prev)
+    else:
+        rhod = rhos
+        pd = ps
+        grd = np.zeros((1, 2))
+    if use_riemann:
+        psc = np.empty(nt)
+        for k in range(nt):
+            psc[k] = max(ps[k], 0.0) if wall_table is None else ps[k]
+    else:
+        psc = ps
+    emu = np.zeros((nt if (mu > 0.0 and pp[18] == 0) else 1, 3))
+    if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
         if parallel:
             gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
@@ -737,14 +1181,35 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
             emu[k, 0] = f * (gk[0] - gk[3])
             emu[k, 1] = f * (gk[1] + gk[2])
             emu[k, 2] = f * (gk[3] - gk[0])
-    out_s = np.zeros((nt, 7))
-    if parallel:
+    out_s = np.zeros((nt, 16 if need_acc else 7))
+    # the schemes' pair terms, or theory.md §1's alone (with the standard density diffusion in
+    # an unaccelerated frame with the ghosts' hydrostatic pressure: the same sums)
+    # the default scheme's path: the renormalised diffusion alone (ghosts' pressure, no
+    # shifting, no Riemann terms, no laplacian viscosity)
+    dsph = (delta > 0.0 and pp[15] == 1 and wall_table is None and not use_riemann
+            and not shift_on and not (mu > 0.0 and pp[18] == 1))
+    if dsph:
+        if parallel:
+            interactions_sym_dsph(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                                  bounds, grd, rhod, out_s)
+        else:
+            interactions_sym_dsph_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                                         start, pp, bounds, grd, rhod, out_s)
+    elif ext:
+        xt = (rhod, pd, ps, psc, grd)
+        if parallel:
+            interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
+                                 bounds, xt, out_s)
+        else:
+            interactions_sym_ext_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
+                                        start, pp, bounds, xt, out_s)
+    elif parallel:
         interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
                          bounds, out_s)
     else:
         interactions_sym_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start,
                                 pp, bounds, out_s)
-    out = np.empty((n, 7))
+    out = np.empty((n, 11 if need_acc else 7))
     for k in range(nt):
         o = order[k]
         if o < n:
@@ -752,6 +1217,8 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
                 out[o, c] = out_s[k, c]
             out[o, 5] = ms[k] * out_s[k, 5]
             out[o, 6] = ms[k] * out_s[k, 6]
+    if need_acc:
+        _scatter_scheme(out_s[:, 7:16], ghost, order, n, shift_on, out)
     if wall_table is not None:
         add_wall_field(x, y, m, length, height, gxb, gyb, h, rs, wall_table, out)
     return out, ng
