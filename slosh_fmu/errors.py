@@ -25,6 +25,11 @@ class SimulationDiverged(SloshError, RuntimeError):
         super().__init__(msg + (f" ({detail})" if detail else ""))
 
 
+class SoundSpeedWarning(UserWarning):
+    """The Mach watch: the liquid runs faster, or compresses more, than its sound speed
+    allows (theory.md eq. (79)); the message names the c0 it needs and the parameter."""
+
+
 class CouplingError(SloshError, RuntimeError):
     """A co-simulation could not continue (an FMU refused a step even with a smaller H)."""
 

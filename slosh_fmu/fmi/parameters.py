@@ -16,7 +16,7 @@ from ..liquid.contract import SloshSetup
 from ..liquid.registry import FIDELITIES
 from ..mechanics.rigid_body import RigidBodyParams
 from ..mechanics.rigid_tank import RigidSetup
-from ..scene.derive import max_tank_acceleration, sph_config
+from ..scene.derive import max_tank_acceleration, max_tank_speed, sph_config
 from ..scene.model import Liquid, Output, Scene, SPHSettings, Tank
 from ..simulation.tank_wall import wall_stiffness
 from .variables import WALL_STIFFNESS
@@ -53,12 +53,15 @@ def slosh_setup(values: dict) -> SloshSetup:
     retries = _integer("max_retries", v["max_retries"], 0, 10)
     threads = _integer("num_threads", v["num_threads"], 0, 1024)
     check_range("max_accel", v["max_accel"], 0.0, 1e6)
+    check_range("max_speed", v.get("max_speed", 0.0), 0.0, 1e6)
     try:
         tank = Tank(v["tank_length"], v["tank_height"], v["tank_width"], v["cm_x"], v["cm_y"])
         liquid = Liquid(v["fill_depth"], v["rho"], v["viscosity"], v["gravity"])
         sph = SPHSettings.from_dict({k: v[k] for k in _SPH_KEYS})
         Scene("fmu", 1.0, tank, liquid, sph, output=Output(probe_x=v["probe_x"]))
-        config = sph_config(tank, liquid, sph, max_accel=v["max_accel"])
+        # the host moves the tank: the run-up term is always in (theory.md eq. (78))
+        config = sph_config(tank, liquid, sph, max_accel=v["max_accel"],
+                            max_speed=v.get("max_speed", 0.0), moving=True)
     except ParameterError as exc:
         raise ParameterError(fmu_message(str(exc))) from None
     check_size(config)
@@ -145,7 +148,7 @@ RIGID_FROM_BODY = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0",
 
 def fmu_parameters(scene) -> tuple[dict, dict]:
     """The slosh and rigid-tank FMU parameters of a coupled scene (same physics as the
-    monolithic solver: the same c0 from the same max_accel)."""
+    monolithic solver: the same c0 from the same max_accel and max_speed)."""
     if scene.body is None:
         raise ParameterError(f"scene {scene.name!r} has no [body] table: a co-simulation "
                              "needs a coupled scene (a prescribed-motion scene runs with "
@@ -155,7 +158,7 @@ def fmu_parameters(scene) -> tuple[dict, dict]:
     slosh = dict(tank_length=t.length, tank_height=t.height, fill_depth=liq.fill_depth,
                  tank_width=t.width, cm_x=t.cm_x, cm_y=t.cm_y, probe_x=scene.probe_x, rho=liq.rho,
                  viscosity=liq.viscosity, gravity=liq.gravity,
-                 max_accel=max_tank_acceleration(scene))
+                 max_accel=max_tank_acceleration(scene), max_speed=max_tank_speed(scene))
     slosh.update({k: getattr(scene.sph, k) for k in SLOSH_FROM_SPH})
     rigid = {k: getattr(spec, k) for k in RIGID_FROM_BODY}
     rigid["gravity"] = liq.gravity

@@ -175,6 +175,7 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("h_over_dx", 1.5, None, "smoothing length h / dx (Wendland C2 at 1.3 grows an interior instability in inviscid sloshing; 1.45 is stable)"),
     _p("sound_speed", 0.0, "m/s", "artificial sound speed c0 (0: automatic)"),
     _p("max_accel", 0.0, "m/s2", "largest |a_C| expected, for the automatic c0"),
+    _p("max_speed", 0.0, "m/s", "largest |v_C| expected, for the automatic c0"),
     _p("dt", 0.0, "s", "fixed SPH time step (0: adaptive from cfl and force_factor)"),
     _p("cfl", 0.2, None, "acoustic CFL number of the adaptive step"),
     _p("force_factor", 0.25, None, "factor of the force condition of the adaptive step"),

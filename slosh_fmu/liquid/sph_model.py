@@ -67,10 +67,14 @@ class SPHSloshModel:
     def advance(self, t: float, H: float, kin) -> StepOutcome:
         start = self.get_state() if self.setup.max_retries > 0 else None
         reason = ""
+        warned = bool(self.solver.sound_speed_warning)
         for attempt in range(self.setup.max_retries + 1):
             try:
                 steps = self._integrate(t, H, kin, 0.5 ** attempt)
-                return StepOutcome(True, "", steps, attempt)
+                # the Mach watch's warning, once, through the FMU's logger
+                news = ("" if warned or not self.solver.sound_speed_warning else
+                        f"Mach watch: {self.solver.sound_speed_warning}")
+                return StepOutcome(True, news, steps, attempt)
             except STEP_FAILURES as exc:
                 reason = f"{type(exc).__name__}: {exc}"
                 if start is None:

@@ -1,7 +1,8 @@
 """Prescribed tank motions: the tank's kinematics as functions of time.
 
-A motion is any object with ``kinematics(t) -> Kinematics`` and ``max_accel`` (the largest
-|a_C| it reaches, used for the automatic sound speed, theory.md eq. (10)). Built in:
+A motion is any object with ``kinematics(t) -> Kinematics``, ``max_accel`` and ``max_speed``
+(the largest |a_C| and |v_C| it reaches) and ``moves`` (whether the tank moves at all): the
+automatic sound speed's terms (theory.md eqs. (10), (78)). Built in:
 
 - :class:`Rest`;
 - :class:`SwayCosine`: s = s0 (1 - cos Omega t), paper case A (theory.md §9);
@@ -112,7 +113,9 @@ def motion_kinematics(kind, p, t):
 
 class _JitMotion:
     """Mixin of the built-in motions: ``kinematics(t)`` by :func:`motion_kinematics` with
-    the parameters of ``jit_spec()`` (as a float64 array, made once)."""
+    the parameters of ``jit_spec()`` (as a float64 array, made once); the tank moves."""
+
+    moves = True
 
     @functools.cached_property
     def _jit_params(self) -> np.ndarray:
@@ -127,6 +130,8 @@ class Rest:
     """The tank at rest at the origin."""
 
     max_accel: float = 0.0
+    max_speed: float = 0.0
+    moves = False
 
     def kinematics(self, t: float) -> Kinematics:
         return Kinematics()
@@ -147,6 +152,10 @@ class SwayCosine(_JitMotion):
     def max_accel(self) -> float:
         return abs(self.amplitude) * self.omega**2
 
+    @property
+    def max_speed(self) -> float:
+        return abs(self.amplitude) * self.omega
+
     def jit_spec(self) -> tuple[int, tuple]:
         return SWAY_COSINE, (self.amplitude, self.omega)
 
@@ -166,6 +175,10 @@ class SwaySine(_JitMotion):
     def max_accel(self) -> float:
         return abs(self.amplitude) * self.omega**2
 
+    @property
+    def max_speed(self) -> float:
+        return abs(self.amplitude) * self.omega
+
     def jit_spec(self) -> tuple[int, tuple]:
         return SWAY_SINE, (self.amplitude, self.omega)
 
@@ -184,6 +197,11 @@ class RampedAcceleration(_JitMotion):
     def max_accel(self) -> float:
         return abs(self.accel_x)
 
+    @property
+    def max_speed(self) -> float:
+        """0: the frame's uniform speed does not move the liquid relative to the tank (its acceleration does, through max_accel)."""
+        return 0.0
+
     def jit_spec(self) -> tuple[int, tuple]:
         return RAMPED_ACCELERATION, (self.accel_x, self.ramp_time)
 
@@ -197,6 +215,11 @@ class RampedPitch(_JitMotion):
 
     @property
     def max_accel(self) -> float:
+        return 0.0
+
+    @property
+    def max_speed(self) -> float:
+        """0: a rotation: the liquid's speed relative to the tank is covered by the run-up term."""
         return 0.0
 
     def jit_spec(self) -> tuple[int, tuple]:
@@ -214,6 +237,11 @@ class RampedSpin(_JitMotion):
     def max_accel(self) -> float:
         return 0.0
 
+    @property
+    def max_speed(self) -> float:
+        """0: a rotation: the liquid's speed relative to the tank is covered by the run-up term."""
+        return 0.0
+
     def jit_spec(self) -> tuple[int, tuple]:
         return RAMPED_SPIN, (self.rate, self.ramp_time)
 
@@ -227,6 +255,8 @@ class Prescribed:
     velocity: Callable[[float], tuple]
     acceleration: Callable[[float], tuple]
     max_accel: float = 0.0
+    max_speed: float = 0.0
+    moves = True
 
     def kinematics(self, t: float) -> Kinematics:
         return Kinematics(*self.position(t), *self.velocity(t), *self.acceleration(t))

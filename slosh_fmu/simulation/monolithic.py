@@ -48,7 +48,7 @@ from ..mechanics.rigid_body import (
     RigidBodyState,
     solve_augmented,
 )
-from ..scene.derive import max_tank_acceleration, sph_config
+from ..scene.derive import sound_speed_terms, sph_config
 from ..scene.model import Scene
 from ..sph.solver import SPHSolver, step_towards
 from .recorder import Recorder, RunResult, run_sampled
@@ -120,8 +120,7 @@ class MonolithicSolver:
         body = RigidBody(params, [spec.x0, spec.y0, spec.phi0])
         push = HarmonicPush(spec.push_amplitude, spec.push_omega)
         state = RigidBodyState([spec.x0, spec.y0, spec.phi0], [spec.vx0, spec.vy0, spec.omega0])
-        cfg = sph_config(scene.tank, scene.liquid, scene.sph,
-                         max_accel=max_tank_acceleration(scene))
+        cfg = sph_config(scene.tank, scene.liquid, scene.sph, **sound_speed_terms(scene))
         liquid = SPHSolver(cfg, kinematics=_kinematics(state.q, state.qd, np.zeros(3)))
         return cls(liquid, body, state, push, added_mass=added_mass,
                    tank_step_factor=tank_step_factor)

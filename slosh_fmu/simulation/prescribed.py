@@ -9,7 +9,7 @@ stops cleanly on a blow-up, keeping what it had (:class:`~slosh_fmu.simulation.r
 from __future__ import annotations
 
 from ..mechanics.motion import make_motion
-from ..scene.derive import sph_config
+from ..scene.derive import sound_speed_terms, sph_config
 from ..scene.model import Scene
 from ..sph.solver import SPHSolver, step_towards
 from ..theory.linear import natural_frequencies
@@ -65,7 +65,7 @@ def simulate(scene: Scene, *, duration: float | None = None, progress: bool = Fa
     """
     duration = scene.duration if duration is None else duration
     motion = motion_from_scene(scene)
-    cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
+    cfg = sph_config(scene.tank, scene.liquid, scene.sph, **sound_speed_terms(scene, motion))
     solver = SPHSolver(cfg, kinematics=motion.kinematics(0.0))
     rec = Recorder(solver, scene.probe_x, scene.tank.width)
     return run_sampled(scene, duration, lambda t: advance_motion(solver, t, motion),

@@ -24,13 +24,14 @@ from __future__ import annotations
 import copy
 import hashlib
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numba as nb
 import numpy as np
 
-from ..errors import SimulationDiverged
+from ..errors import SimulationDiverged, SoundSpeedWarning
 from ..mechanics.frame import (
     Kinematics,
     absolute_acceleration_sums,
@@ -42,7 +43,7 @@ from ..mechanics.frame import (
 )
 from ..mechanics.motion import motion_kinematics
 from .config import SPHConfig
-from .eos import GAMMA, density
+from .eos import GAMMA, density, needed_sound_speed
 from .ghosts import wall_guard
 from .kernels import w as kernel_w
 from .neighbours import build_cells, grid_for_tank
@@ -77,6 +78,8 @@ class ParticleState:
 
 #: check_health's time-step collapse limit, a fraction of the still liquid's step
 DT_COLLAPSE = 1e-3
+#: the Mach number max |v| / c0 at which the Mach watch warns (the automatic c0 aims at 0.1)
+MACH_WATCH = 0.15
 
 
 def step_towards(dt_stable: float, remaining: float) -> float:
@@ -224,10 +227,11 @@ _step_towards_jit = nb.njit(cache=True)(step_towards)
 def _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height):
     """:meth:`SPHSolver.check_health`'s per-particle checks in one pass: non-finite
     counts of (x, y, vx, vy, rho, ax, ay), max |rho/rho0 - 1| (meaningful when all are
-    finite), particles outside the tank."""
+    finite), particles outside the tank, and the Mach watch's max |v|^2 (relative)."""
     bad = np.zeros(7, np.int64)
     err = 0.0
     outside = 0
+    v2 = 0.0
     for i in range(x.shape[0]):
         if not np.isfinite(x[i]):
             bad[0] += 1
@@ -246,9 +250,12 @@ def _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height):
         e = abs(rho[i] / rho0 - 1.0)
         if e > err:
             err = e
+        q = vx[i] * vx[i] + vy[i] * vy[i]
+        if q > v2:
+            v2 = q
         if x[i] < 0.0 or x[i] > length or y[i] < 0.0 or y[i] > height:
             outside += 1
-    return bad, err, outside
+    return bad, err, outside, v2
 
 
 @nb.njit(cache=True)
@@ -266,16 +273,17 @@ def cell_order(x, y, xmin, ymin, cell, ncx, ncy):
 
 @nb.njit(cache=True)
 def _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_now, dt_floor):
-    """Whether :meth:`SPHSolver.check_health` passes (the same checks in the same terms):
-    ``dt_now`` is the stable step of the state, ``dt_floor`` DT_COLLAPSE times the still
-    liquid's step (negative: no collapse check, fixed dt)."""
-    bad, err, outside = _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height)
+    """Whether :meth:`SPHSolver.check_health` passes (the same checks in the same terms),
+    with the density error and max |v|^2 of the Mach watch: ``dt_now`` is the stable step
+    of the state, ``dt_floor`` DT_COLLAPSE times the still liquid's step (negative: no
+    collapse check, fixed dt)."""
+    bad, err, outside, v2 = _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height)
     for k in range(bad.shape[0]):
         if bad[k]:
-            return False
+            return False, err, v2
     if err > rho_limit or outside:
-        return False
-    return not dt_now < dt_floor
+        return False, err, v2
+    return not dt_now < dt_floor, err, v2
 
 
 #: the modules whose compiled code the multi-step loop links in (numba's disk cache
@@ -315,7 +323,8 @@ def _make_advance_kernel(linked_digest: str):
 
         Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step
         count, steps taken, guard reflections summed, the last step's (dt, n_ghost,
-        n_guard, jx, jy, jm) and whether the last step passed the health checks. The
+        n_guard, jx, jy, jm), whether the last step passed the health checks, and the
+        largest density error and |v|^2 after any step (the Mach watch). The
         scheme's apparent gravity takes the frame's transport acceleration of the step
         before (as :meth:`SPHSolver.kick_drift` does), starting from ``pp``'s."""
         key = linked_digest  # noqa: F841  (the closure cell in the cache key)
@@ -338,6 +347,8 @@ def _make_advance_kernel(linked_digest: str):
         lacy = pp[21]
         lom = pp[22]
         lal = pp[23]
+        err_seen = 0.0
+        v2_seen = 0.0
         while time < t_target - 1e-12:
             remaining = t_target - time
             dt = _step_towards_jit(dt_next, remaining)
@@ -388,12 +399,15 @@ def _make_advance_kernel(linked_digest: str):
             step_count += 1
             steps += 1
             dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
-            if not _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_next,
-                            dt_floor):
+            ok, err, v2 = _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit,
+                                   dt_next, dt_floor)
+            err_seen = max(err_seen, err)
+            v2_seen = max(v2_seen, v2)
+            if not ok:
                 healthy = False
                 break
         return (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-                dt, n_ghost, n_g, jx, jy, jm, healthy)
+                dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen)
 
     return _advance_kernel
 
@@ -462,6 +476,10 @@ class SPHSolver:
         self.info = StepInfo()
         self._vh = None
         self._pred = None
+        #: the Mach watch: largest relative speed and density error seen, its warning
+        self.max_speed_seen = 0.0
+        self.max_density_error_seen = 0.0
+        self.sound_speed_warning = ""
         self._rates_at(self.state.x, self.state.y, self.state.vx, self.state.vy,
                        self.state.rho, kinematics.phi)
         self._frame(kinematics, self.state.vx, self.state.vy)
@@ -655,9 +673,10 @@ class SPHSolver:
             c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor(),
             self._shift_args())
         (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-         dt, n_ghost, n_g, jx, jy, jm, healthy) = out
+         dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen) = out
         if steps == 0:
             return 0
+        self.watch_sound_speed(math.sqrt(v2_seen), err_seen)
         s.x, s.y, s.vx, s.vy, s.rho, s.m = x, y, vx, vy, rho, m
         self.ax, self.ay, self.rates = ax, ay, rates
         self._eval_v = (evx, evy)
@@ -782,13 +801,15 @@ class SPHSolver:
         loops would crawl on and hang the host."""
         s, c = self.state, self.cfg
         # one fused pass for the per-particle checks (the same counts and maximum)
-        bad, err, outside = _health_scan(s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay, c.rho0,
-                                         c.length, c.height)
+        bad, err, outside, v2 = _health_scan(s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay,
+                                             c.rho0, c.length, c.height)
         for k, name in enumerate(("x", "y", "vx", "vy", "rho", "ax", "ay")):
             if bad[k]:
                 raise SimulationDiverged(self.time, f"non-finite {name}", float(bad[k]), "count of particles")
+        self.watch_sound_speed(math.sqrt(v2), err)
         if err > c.density_error_limit:
-            raise SimulationDiverged(self.time, "max |rho/rho0 - 1|", err, f"limit {c.density_error_limit}")
+            raise SimulationDiverged(self.time, "max |rho/rho0 - 1|", err,
+                                     f"limit {c.density_error_limit}; {self.sound_speed_advice()}")
         outside = int(outside)
         if outside:
             raise SimulationDiverged(self.time, "particles outside the tank", outside)
@@ -802,10 +823,49 @@ class SPHSolver:
                                          f"collapsed below {DT_COLLAPSE:g} x the still "
                                          f"liquid's step {ref:.3g} s")
 
+    # -- the Mach watch (theory.md eq. (79)) ------------------------------------------------
+    def watch_sound_speed(self, max_speed: float, density_error: float) -> None:
+        """Record the largest relative speed and density error seen; the first time the
+        Mach number max |v| / c0 passes :data:`MACH_WATCH` or the density error half its
+        limit, warn (:class:`~slosh_fmu.errors.SoundSpeedWarning`, once per solver) naming
+        the sound speed the liquid needs and the parameter to set. ``sound_speed_warning``
+        holds the message ('' until then)."""
+        c = self.cfg
+        if max_speed > self.max_speed_seen:
+            self.max_speed_seen = max_speed
+        if density_error > self.max_density_error_seen:
+            self.max_density_error_seen = density_error
+        if self.sound_speed_warning:
+            return
+        if (self.max_speed_seen > MACH_WATCH * c.c0
+                or self.max_density_error_seen > 0.5 * c.density_error_limit):
+            self.sound_speed_warning = (
+                f"t = {self.time:.4g} s: the liquid reached Mach {self.max_speed_seen / c.c0:.3f} "
+                f"(max |v| = {self.max_speed_seen:.3g} m/s relative to the tank) and a density "
+                f"error of {self.max_density_error_seen:.3g} (limit {c.density_error_limit:g}); "
+                f"{self.sound_speed_advice()}")
+            warnings.warn(self.sound_speed_warning, SoundSpeedWarning, stacklevel=2)
+
+    def needed_sound_speed(self) -> float:
+        """The c0 the liquid needs from what this run has seen (:func:`~slosh_fmu.sph.eos.
+        needed_sound_speed`)."""
+        c = self.cfg
+        return needed_sound_speed(c.c0, self.max_speed_seen, self.max_density_error_seen,
+                                  c.density_error_limit)
+
+    def sound_speed_advice(self) -> str:
+        """The watch's advice: the c0 needed, the one used, and the parameter to set."""
+        need = max(self.needed_sound_speed(), self.cfg.c0)
+        return (f"the liquid needs a sound speed c0 >= {math.ceil(need):.0f} m/s (this run "
+                f"has c0 = {self.cfg.c0:.3g} m/s): set sph.sound_speed (the FMU parameter "
+                "sound_speed) to it")
+
     # -- state for rollback ----------------------------------------------------------------
     def snapshot(self) -> dict:
-        """Everything needed to resume bit-identically (arrays copied)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table")})
+        """Everything needed to resume bit-identically (arrays copied); the Mach watch's
+        warning is not rolled back (it is given once)."""
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in (
+            "cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table", "sound_speed_warning")})
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""

@@ -69,7 +69,7 @@ from ..fmi.parameters import fmu_parameters
 from ..liquid.registry import FIDELITIES
 from ..mechanics.loads import HarmonicPush
 from ..plots import plt
-from ..scene.derive import max_tank_acceleration, sph_config
+from ..scene.derive import sound_speed_terms, sph_config
 from ..scene.loader import load_scene
 from ..simulation.monolithic import MonolithicSolver, simulate_coupled
 from ..simulation.prescribed import motion_from_scene, simulate
@@ -121,13 +121,8 @@ def reference_kind(scene) -> str:
 def auto_sound_speed_of(scene) -> float:
     """The automatic c0 the solver derives for ``scene`` (theory.md eq. (10))."""
     sph = dataclasses.replace(scene.sph, sound_speed=0.0)
-    return sph_config(scene.tank, scene.liquid, sph, max_accel=_max_accel(scene)).c0
-
-
-def _max_accel(scene) -> float:
-    if scene.body is not None:
-        return max_tank_acceleration(scene)
-    return motion_from_scene(scene).max_accel
+    motion = None if scene.body is not None else motion_from_scene(scene)
+    return sph_config(scene.tank, scene.liquid, sph, **sound_speed_terms(scene, motion)).c0
 
 
 def _valid_dx(scene, dx: float) -> bool:
@@ -634,7 +629,7 @@ def lattice_mass(scene) -> float:
     if scene.body is not None:
         return MonolithicSolver.from_scene(scene).liquid.liquid_mass()
     motion = motion_from_scene(scene)
-    cfg = sph_config(scene.tank, scene.liquid, scene.sph, max_accel=motion.max_accel)
+    cfg = sph_config(scene.tank, scene.liquid, scene.sph, **sound_speed_terms(scene, motion))
     return SPHSolver(cfg, kinematics=motion.kinematics(0.0)).liquid_mass()
 
 
