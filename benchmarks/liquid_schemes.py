@@ -9,7 +9,9 @@ Candidates (``[sph]`` settings, nothing else per scene; dx is the run's):
 - ``delta-plus``: ``delta-sph`` with Sun et al. (2017)'s shifting;
 - ``riemann``: Wendland C2, h = 1.5 dx, Zhang-Hu-Adams Riemann terms, limiter 3;
 - ``delta-sph-gaussian``: the renormalised diffusion with the Gaussian at h = 1.15 dx;
-- ``robust``: the preset chosen from these measurements (slosh_fmu.scene.PRESETS).
+- ``robust``: the ``delta-sph`` preset (slosh_fmu.scene.PRESETS);
+- ``robust-av``: ``robust`` with Monaghan's artificial viscosity 0.01;
+- ``riemann-delta``: ``riemann`` with the (standard, hydrostatic) density diffusion 0.1.
 
 Parts:
 
@@ -38,6 +40,7 @@ import csv
 import dataclasses
 import math
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -55,6 +58,7 @@ from liquid_common import (
 )
 from tqdm import tqdm
 
+from slosh_fmu.errors import SoundSpeedWarning
 from slosh_fmu.mechanics.frame import Kinematics
 from slosh_fmu.scene import SPHSettings, load_scene
 from slosh_fmu.theory.linear import natural_frequencies
@@ -71,6 +75,8 @@ CANDIDATES = {
     "delta-sph-gaussian": {"preset": "clean", "scheme": "delta-sph", "artificial_viscosity": 0.0,
                             "kernel": "gaussian", "h_over_dx": 1.15},
     "robust": {"preset": "robust"},
+    "robust-av": {"preset": "robust", "artificial_viscosity": 0.01},
+    "riemann-delta": {"preset": "clean", "scheme": "riemann", "artificial_viscosity": 0.0},
 }
 
 
@@ -108,7 +114,7 @@ def part_rest(out, names, dx, duration):
                      f"{np.max(np.abs(r[:, 1])):.1e} | {int(np.max(r[:, 2]))} | {np.max(r[:, 3]):.4f} | "
                      f"{'yes' if ok else 'no'} | {msg[:50]} |")
     bar.close()
-    _write_csv(out / "liquid_schemes_rest.csv",
+    _write_csv(out / f"liquid_schemes_rest{TAG}.csv",
                ["scheme", "dx_m", "t_end_s", "max_rms_over_sqrt_gd", "max_volume_drift",
                 "particles_lost", "max_density_error", "cpu_s", "outcome"], rows)
     plt = _plt()
@@ -122,12 +128,12 @@ def part_rest(out, names, dx, duration):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "liquid_schemes_rest.png", dpi=120)
+    fig.savefig(out / f"liquid_schemes_rest{TAG}.png", dpi=120)
     plt.close(fig)
     return ["## At rest", "",
             f"Tank B at rest, {duration:g} s, dx = {dx * 1000:g} mm, samples every 0.1 s. Criterion: "
             "rms speed at most 0.1 % of sqrt(g d) = 1.37 mm/s at every sample, no particle lost, "
-            "volume (sum m/rho) within 1e-3. Plot: `liquid_schemes_rest.png`.", "",
+            f"volume (sum m/rho) within 1e-3. Plot: `liquid_schemes_rest{TAG}.png`.", "",
             "| scheme | simulated (s) | max rms / sqrt(g d) | at t (s) | max volume drift | "
             "particles lost | max density error | meets the criterion | outcome |",
             "|---|---|---|---|---|---|---|---|---|", *lines, ""]
@@ -150,10 +156,10 @@ def part_decay(out, names, dx, duration):
                      f"{100 * (w_zc / OMEGA1 - 1):+.2f} | {100 * zeta:.3f} | "
                      f"{'yes' if ok else 'no'} | {msg[:50]} |")
     bar.close()
-    _write_csv(out / "liquid_schemes_decay.csv",
+    _write_csv(out / f"liquid_schemes_decay{TAG}.csv",
                ["scheme", "dx_m", "t_end_s", "damping_ratio", "freq_error_fit",
                 "freq_error_zero_crossings", "compressible_theory_freq_error", "cpu_s", "outcome"], rows)
-    np.savetxt(out / "liquid_schemes_decay_series.csv",
+    np.savetxt(out / f"liquid_schemes_decay_series{TAG}.csv",
                np.column_stack([curves[names[0]][0]] + [np.interp(curves[names[0]][0], *curves[n])
                                                          for n in names]),
                delimiter=",", header="time_s," + ",".join(f"modal_amplitude_m_s[{n}]" for n in names),
@@ -174,7 +180,7 @@ def part_decay(out, names, dx, duration):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "liquid_schemes_decay.png", dpi=120)
+    fig.savefig(out / f"liquid_schemes_decay{TAG}.png", dpi=120)
     plt.close(fig)
     c0 = make_solver(dx, CANDIDATES[names[0]]).cfg.c0
     return ["## Free decay of mode 1", "",
@@ -182,41 +188,45 @@ def part_decay(out, names, dx, duration):
             "A exp(-zeta omega t) sin(omega t + p) over the whole run. Linear theory: omega_1 = "
             f"{OMEGA1:.4f} rad/s (a liquid of sound speed c0 = {c0:.1f} m/s: "
             f"{100 * (compressible_omega1(c0) / OMEGA1 - 1):+.2f} %). Criterion: frequency within "
-            "0.5 %, damping ratio at most 0.2 %. Plot: `liquid_schemes_decay.png` (envelopes).", "",
+            f"0.5 %, damping ratio at most 0.2 %. Plot: `liquid_schemes_decay{TAG}.png` (envelopes).", "",
             "| scheme | simulated (s) | frequency error, fit (%) | frequency error, zero crossings (%) | "
             "damping ratio (%) | meets the criterion | outcome |",
             "|---|---|---|---|---|---|---|", *lines, ""]
 
 
 def _violent_scenes():
-    """(label, scene, runner) of the violent runs; the scene's [sph] is replaced."""
+    """(label, scene, runner, dx) of the violent runs; the scene's [sph] is replaced."""
     from slosh_fmu.simulation.monolithic import simulate_coupled
     from slosh_fmu.simulation.prescribed import simulate
     out = []
     b = load_scene("paper-b")
-    out.append(("paper-b, 15 s, 12 mm", b, simulate))
+    out.append(("paper-b, 15 s", b, simulate, 0.012))
+    c30 = load_scene("paper-c-30N-1000kg")
+    out.append(("paper-c-30N-1000kg, 10 s", c30, simulate_coupled, 0.012))
     c = load_scene("paper-c-500N-100kg")
-    out.append(("paper-c-500N-100kg, 10 s, 12 mm", c, simulate_coupled))
+    out.append(("paper-c-500N-100kg, 10 s", c, simulate_coupled, 0.012))
     shallow = b.replace(tank={"height": 0.5}, liquid={"fill_depth": 0.06},
                         motion={"kind": "sway-sine", "amplitude": 0.02,
                                 "omega": float(natural_frequencies(0.96, 0.06, 9.81, 1)[0])})
     shallow = dataclasses.replace(shallow, name="shallow", duration=10.0)
-    out.append(("shallow d = 0.06 m swayed at omega_1, D = 0.02 m, 10 s, 6 mm", shallow, simulate))
+    out.append(("shallow d = 0.06 m, H = 0.5 m, swayed at omega_1, D = 0.02 m, 10 s", shallow,
+                simulate, 0.006))
     lid = b.replace(tank={"height": 0.5}, liquid={"fill_depth": 0.35},
                     motion={"kind": "sway-sine", "amplitude": 0.03,
                             "omega": float(natural_frequencies(0.96, 0.35, 9.81, 1)[0])})
     lid = dataclasses.replace(lid, name="lid", duration=10.0)
-    out.append(("70 % fill swayed at omega_1, D = 0.03 m (lid), 10 s, 12 mm", lid, simulate))
+    out.append(("70 % fill (H = 0.5 m) swayed at omega_1, D = 0.03 m (lid), 10 s", lid, simulate,
+                0.012))
     return out
 
 
-def part_violent(out, names, quick, c0_rule="auto"):
+def part_violent(out, names, quick, c0_rule="auto", coarse=1.0, only=None):
     rows, lines = [], []
     scenes = _violent_scenes()
-    for label, scene, runner in scenes:
-        dx = 0.006 if label.startswith("shallow") else 0.012
-        if quick:
-            dx *= 2
+    for label, scene, runner, dx in scenes:
+        if only and not any(o in label for o in only):
+            continue
+        dx *= 2 if quick else coarse
         # c0: the automatic rule, or 10 sqrt(2 g H) (the speed of a fall over the tank's height)
         extra = {} if c0_rule == "auto" else {
             "sound_speed": 10.0 * math.sqrt(2.0 * scene.liquid.gravity * scene.tank.height)}
@@ -225,28 +235,43 @@ def part_violent(out, names, quick, c0_rule="auto"):
             sc = dataclasses.replace(scene, sph=sph)
             dur = min(sc.duration, 3.0) if quick else sc.duration
             cpu0 = time.process_time()
-            r = runner(sc, duration=dur, progress=True)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", SoundSpeedWarning)
+                r = runner(sc, duration=dur, progress=True)
+            watch = "warned" if any(issubclass(w.category, SoundSpeedWarning) for w in caught) \
+                else "quiet"
             cpu = time.process_time() - cpu0
             cfg = r.extra.get("config")
             c0 = cfg.c0 if cfg is not None else float("nan")
+            solver = r.extra.get("solver")
+            solver = getattr(solver, "liquid", solver)
+            mach = solver.max_speed_seen / c0 if solver is not None else float("nan")
             t_end = float(r.table["time"][-1])
             dens = float(np.max(r.table["density_error_max"]))
             ok = r.success and t_end >= dur - 1e-6
-            rows.append([label, name, dx, dur, t_end, ok, dens, c0, cpu, r.message[:100]])
-            lines.append(f"| {label} | {name} | {t_end:.2f} / {dur:g} | {'yes' if ok else '**no**'} | "
-                         f"{dens:.3f} | {c0:.1f} | {cpu:.0f} | {r.message[:70]} |")
+            rows.append([label, name, dx, dur, t_end, ok, dens, mach, watch, c0, cpu,
+                         r.message[:100]])
+            lines.append(f"| {label} | {dx * 1000:g} | {name} | {t_end:.2f} / {dur:g} | "
+                         f"{'yes' if ok else '**no**'} | {dens:.3f} | {mach:.3f} | {watch} | "
+                         f"{c0:.1f} | {cpu:.0f} | {r.message[:70]} |")
     tag = "" if c0_rule == "auto" else f"_{c0_rule}"
+    if coarse != 1.0:
+        tag += "_coarse"
     _write_csv(out / f"liquid_schemes_violent{tag}.csv",
                ["scene", "scheme", "dx_m", "duration_s", "t_end_s", "survived", "max_density_error",
-                "c0_m_s", "cpu_s", "outcome"], rows)
-    rule = ("automatic c0: 10 max(|v|, sqrt(g d), sqrt(a L))" if c0_rule == "auto" else
+                "max_mach", "mach_watch", "c0_m_s", "cpu_s", "outcome"], rows)
+    rule = ("automatic c0, theory.md eqs. (10), (78): 10 max(|v_C|, sqrt(g d), sqrt(a L), "
+            "sqrt(2 g H) when the tank moves)" if c0_rule == "auto" else
             "c0 = 10 sqrt(2 g H), H the tank's height")
-    return [f"## Violent scenes ({'automatic c0' if c0_rule == 'auto' else 'c0 = 10 sqrt(2 g H)'})", "",
-            f"The scene's own `[sph]` is replaced by the candidate's settings ({rule}). Survived: the run reaches its end without a "
-            "failed health check (density error 20 %, particles outside, time-step collapse).", "",
-            "| scene | scheme | simulated (s) | survived | max density error | c0 (m/s) | CPU (s) | "
-            "outcome |",
-            "|---|---|---|---|---|---|---|---|", *lines, ""]
+    return [f"## Violent scenes ({'automatic c0' if c0_rule == 'auto' else 'c0 = 10 sqrt(2 g H)'}"
+            f"{', dx x %g' % coarse if coarse != 1.0 else ''})", "",
+            f"The scene's own `[sph]` is replaced by the candidate's settings ({rule}). Survived: "
+            "the run reaches its end without a failed health check (density error 20 %, particles "
+            "outside, time-step collapse). Max Mach: the largest relative speed over c0; Mach "
+            "watch: whether it warned (Mach 0.15 or half the density limit).", "",
+            "| scene | dx (mm) | scheme | simulated (s) | survived | max density error | max Mach | "
+            "Mach watch | c0 (m/s) | CPU (s) | outcome |",
+            "|---|---|---|---|---|---|---|---|---|---|---|", *lines, ""]
 
 
 def part_cost(out, names, dx, repeats):
@@ -286,6 +311,8 @@ def part_cost(out, names, dx, repeats):
 
 
 PARTS = ("rest", "decay", "violent", "violent_height", "cost")
+#: appended to the names of the files a run writes (--tag)
+TAG = ""
 
 
 def main(argv=None) -> None:
@@ -297,8 +324,16 @@ def main(argv=None) -> None:
     ap.add_argument("--dx", type=float, default=0.012)
     ap.add_argument("--repeats", type=int, default=9)
     ap.add_argument("--quick", action="store_true", help="6 s at 24 mm (a smoke test)")
+    ap.add_argument("--coarse", type=float, default=1.0,
+                    help="violent scenes: dx times this factor, full durations (ranking runs)")
+    ap.add_argument("--only", default="", help="violent scenes whose label contains one of "
+                    "these comma-separated words")
+    ap.add_argument("--tag", default="", help="appended to the names of the files written "
+                    "(e.g. _24mm)")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     args = ap.parse_args(argv)
+    global TAG
+    TAG = args.tag
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     names = [n.strip() for n in args.schemes.split(",") if n.strip()]
@@ -312,21 +347,24 @@ def main(argv=None) -> None:
             text = part_rest(out, names, dx, duration)
         elif p == "decay":
             text = part_decay(out, names, dx, duration)
-        elif p == "violent":
-            text = part_violent(out, vnames, args.quick)
-        elif p == "violent_height":
-            text = part_violent(out, vnames, args.quick, "height")
+        elif p in ("violent", "violent_height"):
+            only = [o for o in args.only.split(",") if o]
+            text = part_violent(out, vnames, args.quick, "auto" if p == "violent" else "height",
+                                args.coarse, only)
+            if args.coarse != 1.0:
+                p += "_coarse"
         elif p == "cost":
             text = part_cost(out, [n for n in names if n != "paper"] if "clean" in names else
                              ["clean"] + names, dx, 3 if args.quick else args.repeats)
         else:
             raise SystemExit(f"--parts: {p!r} is unknown; valid parts are {', '.join(PARTS)}")
-        (out / f"liquid_schemes_{p}.md").write_text("\n".join(text) + "\n")
+        (out / f"liquid_schemes_{p}{TAG}.md").write_text("\n".join(text) + "\n")
     merged = ["# The liquid's schemes compared (tank B and violent scenes)", "",
               "`python benchmarks/liquid_schemes.py`: one thread, the shared 2-core machine. "
               "The candidates' settings are listed in the script's text; `robust` is the preset "
               "chosen from these tables (docs/liquid.md).", ""]
-    for p in PARTS:
+    for p in ("rest_24mm", "decay_24mm", "rest", "decay", "violent_coarse", "violent",
+              "violent_height", "cost"):
         f = out / f"liquid_schemes_{p}.md"
         if f.exists():
             merged += f.read_text().splitlines() + [""]

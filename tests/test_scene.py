@@ -20,10 +20,15 @@ def test_shipped_scenes_load():
 def test_paper_settings_and_derived_sound_speed():
     a = load_scene("paper-a")
     cfg = sph_config(a.tank, a.liquid, a.sph)
-    # docs/theory.md §1.3: c0 = 10 sqrt(g d) = 31.3 m/s for case A; 80 x 40 particles at 25 mm
+    # docs/theory.md §1.3: c0 = 10 sqrt(g d) = 31.3 m/s for case A at rest; 80 x 40 particles
+    # at 25 mm
     assert cfg.c0 == pytest.approx(10 * math.sqrt(9.81), rel=1e-12)
     assert (cfg.nx, cfg.ny) == (80, 40)
-    assert a.sph.kernel == "gaussian" and a.sph.xsph == 0.3 and a.sph.dt == 2e-4
+    # the shipped scene runs the default scheme; the paper's settings are the preset "paper"
+    assert (a.sph.preset, a.sph.scheme, a.sph.kernel) == ("robust", "delta-sph", "wendland-c2")
+    p = a.replace(sph={"preset": "paper", "dt": 2e-4}).sph
+    assert (p.kernel, p.h_over_dx, p.xsph, p.scheme, p.delta_sph) == ("gaussian", 1.3, 0.3,
+                                                                       "standard", 0.0)
     b = load_scene("paper-b")
     assert sph_config(b.tank, b.liquid, b.sph).c0 == pytest.approx(13.72, abs=0.01)
 

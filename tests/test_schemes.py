@@ -40,7 +40,9 @@ def test_scheme_and_viscous_term_names_are_checked():
     s = load_scene("paper-b").replace(sph={"preset": "robust"}).sph
     assert (s.scheme, s.kernel, s.delta_sph, s.artificial_viscosity) == ("delta-sph", "wendland-c2",
                                                                          0.1, 0.0)
-    assert load_scene("paper-b").sph.scheme == "standard"  # the paper's settings unchanged
+    # the shipped scenes run the default; the paper's settings are unchanged in its preset
+    assert load_scene("paper-b").sph.scheme == "delta-sph"
+    assert load_scene("paper-b").replace(sph={"preset": "paper"}).sph.scheme == "standard"
 
 
 # ------------------------------------------------ the new pair terms against the gather loop
@@ -174,7 +176,7 @@ def test_density_diffusion_takes_the_apparent_gravity():
     # rho = rho0 + rho0 b . r / c0^2. The standard diffusion with the hydrostatic part
     # from b has no flux in the blob's interior; from gravity alone it has.
     a_x = 3.0
-    solver, cfg, args = _blob({"delta_sph": 0.1}, n_side=16)
+    solver, cfg, args = _blob({"preset": "paper", "delta_sph": 0.1}, n_side=16)  # standard
     x, y = args[0], args[1]
     bx, by = -a_x, -G
     rho = cfg.rho0 * (1.0 + (bx * (x - 1.0) + by * (y - 1.0)) / cfg.c0 ** 2)

@@ -70,7 +70,8 @@ def slosh_setup(values: dict) -> SloshSetup:
 
 
 _SPH_KEYS = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
-             "artificial_viscosity", "delta_sph", "wall", "density_error_limit", "wall_pressure")
+             "artificial_viscosity", "delta_sph", "wall", "density_error_limit", "wall_pressure",
+             "scheme")
 
 
 #: Largest particle count and neighbour-grid size a slosh FMU accepts (a dx far
@@ -141,7 +142,7 @@ def setup_outputs(setup: SloshSetup) -> dict:
 # (the same c0 from the same largest tank acceleration).
 SLOSH_FROM_SPH = ("dx", "kernel", "h_over_dx", "sound_speed", "dt", "cfl", "force_factor", "xsph",
                   "artificial_viscosity", "delta_sph", "wall", "density_error_limit",
-                  "wall_pressure")
+                  "wall_pressure", "scheme")
 RIGID_FROM_BODY = ("mass", "inertia", "joint", "pivot_x", "pivot_y", "x0", "y0", "phi0", "vx0",
                    "vy0", "omega0", "push_amplitude", "push_omega")
 

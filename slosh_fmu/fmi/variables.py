@@ -135,9 +135,9 @@ def _status_outputs():
 
 #: The slosh FMU's variables, in value-reference order (the names are the public
 #: contract). Defaults: the paper's tank B at dx = 0.02 m (48 x 10 = 480 particles),
-#: with the field's clean-pressure settings (Wendland C2, delta-SPH 0.1, artificial
-#: viscosity 0.01, no XSPH): the slosh force is this FMU's main output and the paper's
-#: Gaussian + XSPH choice gives a noisy wall pressure at coarse dx (docs/fmu.md).
+#: with the default scheme of the scenes (the ``robust`` preset, docs/liquid.md: Wendland C2
+#: at h = 1.5 dx, the renormalised delta-SPH 0.1, no artificial viscosity, no XSPH) and
+#: the automatic c0 of a moving tank (theory.md eq. (78)).
 SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     *(VarSpec(n, "input", "Real", 0.0, u, d) for n, u, d in KINEMATIC_INPUTS),
     _o("slosh_Fx", "N", "slosh force of the liquid on the tank along x, inertial, times tank_width"),
@@ -173,15 +173,21 @@ SLOSH_TANK_VARIABLES: tuple[VarSpec, ...] = (
     _p("dx", 0.02, "m", "particle spacing"),
     _p("kernel", "wendland-c2", None, "SPH kernel: gaussian, wendland-c2 or cubic-spline", "String"),
     _p("h_over_dx", 1.5, None, "smoothing length h / dx (Wendland C2 at 1.3 grows an interior instability in inviscid sloshing; 1.45 is stable)"),
-    _p("sound_speed", 0.0, "m/s", "artificial sound speed c0 (0: automatic)"),
+    _p("sound_speed", 0.0, "m/s", "artificial sound speed c0 (0: automatic, 10 times the "
+       "largest of max_speed, sqrt(g fill_depth), sqrt(max_accel tank_length) and the run-up "
+       "sqrt(2 g tank_height)); the Mach watch logs the c0 the liquid needs"),
     _p("max_accel", 0.0, "m/s2", "largest |a_C| expected, for the automatic c0"),
     _p("max_speed", 0.0, "m/s", "largest |v_C| expected, for the automatic c0"),
     _p("dt", 0.0, "s", "fixed SPH time step (0: adaptive from cfl and force_factor)"),
     _p("cfl", 0.2, None, "acoustic CFL number of the adaptive step"),
     _p("force_factor", 0.25, None, "factor of the force condition of the adaptive step"),
     _p("xsph", 0.0, None, "XSPH factor of theory.md eq. (11) (paper 0.3)"),
-    _p("artificial_viscosity", 0.01, None, "Monaghan's artificial viscosity alpha (paper 0)"),
-    _p("delta_sph", 0.1, None, "delta-SPH density diffusion (paper 0)"),
+    _p("artificial_viscosity", 0.0, None, "Monaghan's artificial viscosity alpha (paper 0)"),
+    _p("delta_sph", 0.1, None, "delta-SPH density diffusion coefficient delta (paper 0)"),
+    _p("scheme", "delta-sph", None, "SPH scheme: delta-sph (renormalised density diffusion, "
+       "the default), standard (the paper's terms with Monaghan's viscosity and the "
+       "hydrostatic density diffusion), delta-plus (delta-sph with particle shifting) or "
+       "riemann (Riemann-solver pair terms with a low-dissipation limiter)", "String"),
     _p("wall", "free-slip", None, "wall condition: free-slip or no-slip", "String"),
     _p("wall_pressure", "ghost", None, "how the walls hold the hydrostatic pressure: ghost "
        "(hydrostatic mirror ghosts) or field (plain mirror ghosts plus a "

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from ..errors import ParameterError, check_choice, check_finite, check_positive, check_range
 from ..mechanics.rigid_body import JOINTS
 from ..sph import kernels, schemes
-from .presets import PRESETS
+from .presets import DEFAULT_PRESET, PRESETS
 
 WALLS = ("free-slip", "no-slip")
 #: how the walls hold the hydrostatic pressure (theory.md §3; :mod:`slosh_fmu.sph.wall_field`)
@@ -85,24 +85,25 @@ class SPHSettings:
     pressure: ``ghost`` (theory.md §3's hydrostatic mirror ghosts) or ``field`` (plain mirror
     ghosts plus the conservative wall field of :mod:`slosh_fmu.sph.wall_field`, which closes
     the inviscid energy budget); ``density_error_limit`` the blow-up check on
-    max |rho/rho0 - 1|; ``preset`` names the defaults used for keys not given.
+    max |rho/rho0 - 1|; ``preset`` names the defaults used for keys not given (``robust``,
+    the default chosen by measurement, docs/liquid.md; ``paper``: the paper's settings).
     """
 
     dx: float
-    preset: str = "paper"
-    kernel: str = "gaussian"
-    h_over_dx: float = 1.3
+    preset: str = DEFAULT_PRESET
+    kernel: str = PRESETS[DEFAULT_PRESET]["kernel"]
+    h_over_dx: float = PRESETS[DEFAULT_PRESET]["h_over_dx"]
     sound_speed: float = 0.0
     dt: float = 0.0
     cfl: float = 0.2
     force_factor: float = 0.25
-    xsph: float = 0.3
-    artificial_viscosity: float = 0.0
-    delta_sph: float = 0.0
+    xsph: float = PRESETS[DEFAULT_PRESET]["xsph"]
+    artificial_viscosity: float = PRESETS[DEFAULT_PRESET]["artificial_viscosity"]
+    delta_sph: float = PRESETS[DEFAULT_PRESET]["delta_sph"]
     wall: str = "free-slip"
     density_error_limit: float = 0.2
     wall_pressure: str = "ghost"
-    scheme: str = "standard"
+    scheme: str = PRESETS[DEFAULT_PRESET]["scheme"]
     riemann_limiter: float = 3.0
     shifting: float = 1.0
     viscous_term: str = "strain-rate"
@@ -129,9 +130,10 @@ class SPHSettings:
 
     @classmethod
     def from_dict(cls, d: dict) -> "SPHSettings":
-        """Apply the preset named in ``d`` (default ``paper``), then the keys given."""
+        """Apply the preset named in ``d`` (default :data:`~slosh_fmu.scene.presets.
+        DEFAULT_PRESET`, ``robust``), then the keys given."""
         d = dict(d)
-        preset = d.get("preset", "paper")
+        preset = d.get("preset", DEFAULT_PRESET)
         check_choice("sph.preset", preset, tuple(PRESETS))
         merged = {**PRESETS[preset], **d}
         return build_section(cls, merged, "sph")

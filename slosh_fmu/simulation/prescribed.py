@@ -70,6 +70,6 @@ def simulate(scene: Scene, *, duration: float | None = None, progress: bool = Fa
     rec = Recorder(solver, scene.probe_x, scene.tank.width)
     return run_sampled(scene, duration, lambda t: advance_motion(solver, t, motion),
                        lambda: rec.row(solver), solver, progress=progress,
-                       snapshot_times=snapshot_times, extra={"config": cfg, "motion": motion})
+                       snapshot_times=snapshot_times, extra={"config": cfg, "motion": motion, "solver": solver})
 
 
