@@ -96,7 +96,8 @@ def test_dalembert_and_ghost_sum_agree_to_round_off(sph):
 def test_viscous_torque_is_not_central_but_forces_still_agree():
     s, kin = _moving_solver(wall="no-slip")
     s.cfg = s.cfg.__class__(**{**s.cfg.__dict__, "viscosity": 5.0})
-    for _ in range(40):
+    # 0.02 s (the torque mismatch grows with time: 3.5e-6 scale there, measured)
+    while s.time < 0.02:
         dt = s.stable_dt()
         s.step(dt, kin(s.time + dt))
     a, b = s.dalembert_load(), s.wall_load()
@@ -200,8 +201,9 @@ def _scrambled_state(kernel, viscosity=0.5, av=0.05, delta=0.1, seed=1):
     from slosh_fmu.sph import pair_loop as forces  # noqa: F401
     tank = Tank(0.5, 0.16, cm_x=0.2, cm_y=0.1)
     cfg = sph_config(tank, Liquid(0.13, viscosity=viscosity),
-                     SPHSettings.from_dict({"dx": 0.01, "kernel": kernel, "artificial_viscosity": av,
-                                            "delta_sph": delta}), max_accel=2.0)
+                     SPHSettings.from_dict({"preset": "paper", "dx": 0.01, "kernel": kernel,
+                                            "artificial_viscosity": av, "delta_sph": delta}),
+                     max_accel=2.0)  # theory.md §1's terms (the schemes: tests/test_schemes.py)
     s = SPHSolver(cfg)
     rng = np.random.default_rng(seed)
     st = s.state
@@ -310,9 +312,11 @@ def test_serial_and_threaded_builds_have_their_own_cache_entries():
     # numba's disk cache keys a function by qualified name and line, not by compile
     # flags: the serial build of a threaded loop must be a differently named function,
     # or one build's cached code is loaded for both (the serial path ran threaded)
+    import gather_oracle
+
     from slosh_fmu.sph import pair_loop as forces
-    pairs = [(forces.interactions, forces.interactions_serial),
-             (forces.velocity_gradient, forces.velocity_gradient_serial),
+    pairs = [(gather_oracle.interactions, gather_oracle.interactions_serial),
+             (gather_oracle.velocity_gradient, gather_oracle.velocity_gradient_serial),
              (forces.interactions_sym, forces.interactions_sym_serial),
              (forces.gradient_sym, forces.gradient_sym_serial)]
     for threaded, serial in pairs:

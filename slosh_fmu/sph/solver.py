@@ -676,7 +676,6 @@ class SPHSolver:
          dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen) = out
         if steps == 0:
             return 0
-        self.watch_sound_speed(math.sqrt(v2_seen), err_seen)
         s.x, s.y, s.vx, s.vy, s.rho, s.m = x, y, vx, vy, rho, m
         self.ax, self.ay, self.rates = ax, ay, rates
         self._eval_v = (evx, evy)
@@ -686,6 +685,7 @@ class SPHSolver:
         self.info = StepInfo(dt=dt, n_ghost=n_ghost, n_guard=n_g, guard_jx=jx, guard_jy=jy,
                              guard_jm=jm)
         self.kin = motion.kinematics(time)
+        self.watch_sound_speed(math.sqrt(v2_seen), err_seen)
         if not healthy:
             self.check_health()  # raises with the step-by-step path's message
         return steps
