@@ -22,8 +22,12 @@ def _run(name, dx, duration=None, **sph):
 
 @pytest.fixture(scope="module")
 def case_a():
-    # the paper's dt = 2e-4 s at dx = 25 mm, scaled with dx (same CFL number)
-    return {dx: _run("paper-a", dx, dt=2e-4 * dx / 0.025) for dx in (0.1, 0.05)}
+    # the paper's settings (preset "paper") with its c0 = 10 sqrt(g d) = 31.3 m/s and its dt
+    # = 2e-4 s at dx = 25 mm, scaled with dx (same CFL number): the fixed step belongs to
+    # that c0 (with the moving tank's automatic 62.6 m/s the Gaussian at this dt diverges
+    # at 0.96 s). The default scheme at the scene's 25 mm: benchmarks/scenes_default.py.
+    return {dx: _run("paper-a", dx, preset="paper", sound_speed=10 * np.sqrt(9.81),
+                     dt=2e-4 * dx / 0.025) for dx in (0.1, 0.05)}
 
 
 def _at(table, t):
@@ -94,25 +98,29 @@ def _window(T, ref, t_end):
 
 def test_case_b_follows_linear_theory_until_the_wave_steepens(case_b):
     scene, r, ref = case_b
+    # The scene as shipped: the default scheme, automatic c0 = 44.3 m/s (theory.md eq. (78)).
     # Over 0-4 s (8 layers of particles, near resonance omega / omega_1 = 1.04) the wave
     # is still linear but for its second-order harmonic: a standing wave's second order
     # raises the wall crest and the trough alike (Stokes), which max |eta| would count but
-    # the wave height max - min cancels. Measured: crest 1.175 and trough 0.846 of linear
-    # theory's, height 0.993, correlation 0.990. Regression guard on the height: 3 %
-    # (validate_core at dx = 12 mm: 0.988); the correlation 0.98.
+    # the wave height max - min cancels. Measured: crest 1.211 and trough 0.782 of linear
+    # theory's, height 0.973, correlation 0.978 (the paper's settings at c0 = 13.7 m/s:
+    # 1.175, 0.846, 0.993, 0.990). Regression guard on the height: 4 % (validate_core at
+    # dx = 12 mm, paper settings: 0.988); the correlation 0.97.
     eta, eta_lin, f, f_lin = _window(r.table, ref, 4.0)
-    assert np.ptp(eta) == pytest.approx(np.ptp(eta_lin), rel=0.03)
+    assert np.ptp(eta) == pytest.approx(np.ptp(eta_lin), rel=0.04)
     assert eta.max() > 1.05 * eta_lin.max() and eta.min() > 0.95 * eta_lin.min()   # 2nd order
-    assert np.corrcoef(eta, eta_lin)[0, 1] > 0.98
+    assert np.corrcoef(eta, eta_lin)[0, 1] > 0.97
     # the force, the liquid's inertia (rigid and first-mode masses): measured amplitude
-    # +0.5 %, correlation 0.999; 3 % and 0.995
+    # +0.3 %, correlation 0.987 (acoustic ripple at c0 = 44.3 m/s with no artificial
+    # viscosity; the paper's settings 0.999); 3 % and 0.98
     assert np.max(np.abs(f)) == pytest.approx(np.max(np.abs(f_lin)), rel=0.03)
-    assert np.corrcoef(f, f_lin)[0, 1] > 0.995
-    # From 4 s the wave steepens: up to 5 s the crest reaches 1.25 of linear theory's
+    assert np.corrcoef(f, f_lin)[0, 1] > 0.98
+    # From 4 s the wave steepens: up to 5 s the crest reaches 1.33 of linear theory's
     # (measured; the nonlinear frequency hardens towards the forcing, d / L = 0.2 below the
-    # critical depth), the force still within 4.3 % (measured) and in phase.
+    # critical depth), correlation 0.956, the force within 5.5 % (measured) and in phase
+    # (correlation 0.981).
     eta, eta_lin, f, f_lin = _window(r.table, ref, 5.0)
     assert eta.max() > 1.15 * eta_lin.max()
-    assert np.corrcoef(eta, eta_lin)[0, 1] > 0.97
+    assert np.corrcoef(eta, eta_lin)[0, 1] > 0.95
     assert np.max(np.abs(f)) == pytest.approx(np.max(np.abs(f_lin)), rel=0.10)
-    assert np.corrcoef(f, f_lin)[0, 1] > 0.995
+    assert np.corrcoef(f, f_lin)[0, 1] > 0.975
