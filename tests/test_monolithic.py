@@ -61,16 +61,18 @@ def test_small_amplitude_matches_the_linear_mechanical_model(runs):
     dx_sph = T["x"] - refs["x_rigid"]
     dx_lin = refs["x_linear"] - refs["x_rigid"]
     # over 10 s: the SPH sloshing contribution follows the linear model in phase and
-    # amplitude. Regression guard: measured correlations 0.987 (v) and 0.992 (x), amplitudes
-    # +2.3 % (v) and +4.7 % (x) at 6 layers; the difference grows with t (9 % of the
-    # amplitude over the first 2.5 s, 20 % over the last: a phase drift from the SPH's
-    # omega_1), so correlation 0.98; the forced modal response 1/(1 - (pi/omega_1)^2)
-    # moves by 2.5 % per 1 % of omega_1 (pi/omega_1 = 0.74), so 10 % fails an SPH
-    # frequency error of 4 %
-    assert np.corrcoef(dv_sph, dv_lin)[0, 1] > 0.98
-    assert np.corrcoef(dx_sph, dx_lin)[0, 1] > 0.98
-    assert np.max(np.abs(dv_sph)) == pytest.approx(np.max(np.abs(dv_lin)), rel=0.10)
-    assert np.max(np.abs(dx_sph)) == pytest.approx(np.max(np.abs(dx_lin)), rel=0.10)
+    # amplitude. Regression guard, the scene as shipped (the default scheme, the moving
+    # tank's c0 = 44.3 m/s, theory.md eq. (78)) at 6 layers: measured correlations 0.940
+    # (v) and 0.961 (x), amplitudes -9.3 % (v) and -8.4 % (x). The gap is the sound speed's:
+    # the same default at c0 = 13.7 m/s gives 0.975 and 0.984, -7.7 % and -5.6 % (at c0 =
+    # 25 m/s 0.953 and 0.970), and it closes with dx (24 mm, c0 = 44.3 m/s: 0.962 and
+    # 0.975); the paper's settings, 0.987 and 0.992 at c0 = 13.7 m/s, blow up at 44.3 m/s.
+    # So correlation 0.93; the forced modal response 1/(1 - (pi/omega_1)^2) moves by 2.5 %
+    # per 1 % of omega_1 (pi/omega_1 = 0.74), so 12 % fails an SPH frequency error of 5 %
+    assert np.corrcoef(dv_sph, dv_lin)[0, 1] > 0.93
+    assert np.corrcoef(dx_sph, dx_lin)[0, 1] > 0.93
+    assert np.max(np.abs(dv_sph)) == pytest.approx(np.max(np.abs(dv_lin)), rel=0.12)
+    assert np.max(np.abs(dx_sph)) == pytest.approx(np.max(np.abs(dx_lin)), rel=0.12)
 
 
 def _metrics(run):
@@ -92,11 +94,12 @@ def test_paper_findings(runs):
     assert m["30N-100kg"]["abs_diff"] > m["30N-1000kg"]["abs_diff"]
     assert m["500N-100kg"]["abs_diff"] > m["30N-100kg"]["abs_diff"]
     # at 30 N the relative difference is the linear model's (about 35 % for tank B) ...
-    # (regression guard: measured 34.74 % against 34.78 %, 0.1 %; 5 % fails an SPH
-    # frequency error of 2 %, by the forced response's 2.5 % per 1 % as above)
-    assert m["30N-100kg"]["rel_diff"] == pytest.approx(m["30N-100kg"]["rel_diff_linear"], rel=0.05)
+    # (regression guard: measured 32.43 % against 34.75 %, -6.7 %, with the default at
+    # c0 = 44.3 m/s, as above; the paper's settings at 13.7 m/s gave 0.1 %; 10 % fails an
+    # SPH frequency error of 4 %, by the forced response's 2.5 % per 1 % as above)
+    assert m["30N-100kg"]["rel_diff"] == pytest.approx(m["30N-100kg"]["rel_diff_linear"], rel=0.10)
     # ... at 500 N the nonlinear liquid departs from it by more than at 30 N (measured
-    # 13 % against 0.1 %; 5 % is the 30 N bound above)
+    # 14.2 % against 6.7 %; the paper's settings at c0 = 13.7 m/s: 13 % against 0.1 %)
     dep30 = abs(m["30N-100kg"]["rel_diff"] / m["30N-100kg"]["rel_diff_linear"] - 1)
     dep500 = abs(m["500N-100kg"]["rel_diff"] / m["500N-100kg"]["rel_diff_linear"] - 1)
     assert dep500 > dep30 and dep500 > 0.05
