@@ -35,8 +35,9 @@ def test_simulate_a_prescribed_scene(tmp_path):
     np.testing.assert_allclose(r["x"], 0.002 * (1 - np.cos(w * r.time)), rtol=0, atol=1e-15)
     np.testing.assert_allclose(r["vx"], 0.002 * w * np.sin(w * r.time), rtol=0, atol=1e-15)
     # the liquid's mass: rho L d compressed by its hydrostatic pressure; the lattice's mean
-    # compression is g d / (2 c0^2) = 0.5 % at c0 = 10 sqrt(g d)
-    assert r.liquid_mass == pytest.approx(2000.0 * (1 + 1 / 200), rel=1e-3)
+    # compression is g d / (2 c0^2) = d / (400 H) = 1/800 at the moving tank's c0 =
+    # 10 sqrt(2 g H) (theory.md eq. (78); H = 2 m)
+    assert r.liquid_mass == pytest.approx(2000.0 * (1 + 1 / 800), rel=1e-4)
     # and the weight it puts on the tank at t = 0 (the lattice at rest)
     assert r["slosh_Fy"][0] == pytest.approx(-r.liquid_mass * G, rel=0.01)
     r.to_csv(tmp_path / "a.csv")

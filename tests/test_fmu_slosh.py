@@ -98,7 +98,8 @@ def core_run(times, inputs, params):
     v = {**start_values(SLOSH_TANK_VARIABLES), **params}
     cfg = sph_config(Tank(v["tank_length"], v["tank_height"], v["tank_width"], v["cm_x"], v["cm_y"]),
                      Liquid(v["fill_depth"], v["rho"], v["viscosity"], v["gravity"]),
-                     SPHSettings.from_dict({k: v[k] for k in _SPH_KEYS}))
+                     SPHSettings.from_dict({k: v[k] for k in _SPH_KEYS}),
+                     max_accel=v["max_accel"], max_speed=v["max_speed"], moving=True)
     kin0 = Kinematics(**inputs[0])
     s = SPHSolver(cfg, kinematics=kin0, time=times[0])
     fx, fmean = [s.slosh_load()[0]], [s.slosh_load()[0]]
@@ -463,11 +464,11 @@ def test_fresh_processes_without_this_project_load_the_kernels_from_the_cache(sl
 
 def test_wall_stiffness_outputs(unzipdir):
     """The wall layer's stiffness (the tank-wall limit): against x the two side walls
-    wetted to d, k_x = 2 rho0 c0^2 d / dx times the width, with the automatic c0 =
-    10 sqrt(g d) of a tank at rest (docs/theory.md, eq. (10)); against y the floor, rho0 c0^2 L / dx; zero
-    for the rigid-liquid model, which has no acoustic wall layer."""
-    d, L, dx, width, rho, g = 0.192, 0.96, 0.032, 0.5, 1000.0, 9.81
-    c0 = 10.0 * math.sqrt(g * d)
+    wetted to d, k_x = 2 rho0 c0^2 d / dx times the width, with the FMU's automatic c0 =
+    10 sqrt(2 g H) of a moving tank (docs/theory.md, eq. (78), H = 1 m); against y the floor,
+    rho0 c0^2 L / dx; zero for the rigid-liquid model, which has no acoustic wall layer."""
+    d, L, H, dx, width, rho, g = 0.192, 0.96, 1.0, 0.032, 0.5, 1000.0, 9.81
+    c0 = 10.0 * math.sqrt(2.0 * g * H)
     for fidelity in ("sph", "frozen"):
         inst = Instance(unzipdir)
         try:

@@ -3,6 +3,7 @@ kernel's normalisation, the numba and numpy paths against each other, the force 
 torque against finite differences of the potential, the hydrostatic rest state, and the
 pendulum's energy budget closing without the mirror ghosts' non-conservative work."""
 
+import math
 
 import numpy as np
 import pytest
@@ -124,7 +125,13 @@ def test_pendulum_energy_budget_closes_with_the_field():
     to 0.5 % (measured 0.03 % here, 0.2 % over 4.5 s, 0.01 % at dt / 2: the time
     integration's error). The slosh torque the tank feels includes (F3): both load paths
     agree to round-off (measured 2.5e-10 of the load)."""
-    scene = load_scene("pendulum").replace(sph={"dx": 0.02, "wall_pressure": "field"})
+    # the conservative pair terms alone: the paper's (standard scheme, no density diffusion,
+    # which moves energy outside the ledger's terms), XSPH off, at the measured values' c0 =
+    # 10 sqrt(g d) = 12.1 m/s (the moving tank's automatic 28 m/s raises the pressures, and
+    # the two load paths' round-off with them, 5-fold: 1.8e-8 of the load measured)
+    scene = load_scene("pendulum").replace(sph={"preset": "paper", "xsph": 0.0, "dx": 0.02,
+                                                "wall_pressure": "field",
+                                                "sound_speed": 10 * math.sqrt(9.81 * 0.15)})
     mono = MonolithicSolver.from_scene(scene)
     ledger = EnergyLedger(mono)
     for k in range(1, 231):
