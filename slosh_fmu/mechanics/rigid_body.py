@@ -15,7 +15,7 @@ Drift of Phi and Phi' is controlled by a projection after each step (the default
 :meth:`RigidBody.project`) and, optionally, by Baumgarte stabilisation of gamma
 (``baumgarte_alpha``, ``baumgarte_beta``, default 0). The joints (theory.md eq. (49)) are
 chosen by name from :data:`JOINTS` (``'prismatic-x'``: translation along x, the paper's
-eq. 24; ``'revolute'``: rotation about a fixed pivot; ``'free'``: general plane motion), or
+theory.md eq. (49); ``'revolute'``: rotation about a fixed pivot; ``'free'``: general plane motion), or
 given as a :class:`UserConstraint`.
 
 Units are SI per unit width (theory.md, Conventions and notation): m in kg/m, J_C in
@@ -96,7 +96,7 @@ class PrismaticX(Constraint):
     """Translation along inertial x (theory.md eq. (49), the paper's eq. 24):
     Phi = [y_C - y0, phi - phi0].
 
-    Phi_q = [[0, 1, 0], [0, 0, 1]] is constant, so gamma = 0 (the paper's eq. 24: y'' = phi'' = 0).
+    Phi_q = [[0, 1, 0], [0, 0, 1]] is constant, so gamma = 0 (theory.md eq. (49): y'' = phi'' = 0).
     """
 
     name = "prismatic-x"

@@ -16,11 +16,11 @@ from dataclasses import dataclass, field
 
 from ..errors import ParameterError, check_choice, check_finite, check_positive, check_range
 from ..mechanics.rigid_body import JOINTS
-from ..sph import kernels
-from .presets import PRESETS
+from ..sph import kernels, schemes
+from .presets import DEFAULT_PRESET, PRESETS
 
 WALLS = ("free-slip", "no-slip")
-#: how the walls hold the hydrostatic pressure (SPEC §4; :mod:`slosh_fmu.sph.wall_field`)
+#: how the walls hold the hydrostatic pressure (theory.md §3; :mod:`slosh_fmu.sph.wall_field`)
 WALL_PRESSURES = ("ghost", "field")
 
 
@@ -70,33 +70,43 @@ class Liquid:
 
 @dataclass(frozen=True)
 class SPHSettings:
-    """Numerical settings (SPEC §2, §4).
+    """Numerical settings (theory.md §1, §4).
 
     ``dx`` particle spacing (m); ``kernel`` by name (:data:`slosh_fmu.sph.kernels.KERNELS`);
-    ``h_over_dx``; ``sound_speed`` c0 (m/s, 0 = automatic, SPEC §2); ``dt`` fixed time step
-    (s, 0 = adaptive from ``cfl`` and ``force_factor``); ``xsph`` the factor of eq. 11;
+    ``h_over_dx``; ``sound_speed`` c0 (m/s, 0 = automatic, theory.md §1); ``dt`` fixed time step
+    (s, 0 = adaptive from ``cfl`` and ``force_factor``); ``xsph`` the factor of theory.md eq. (11);
     ``artificial_viscosity`` Monaghan's alpha; ``delta_sph`` the density-diffusion delta;
-    ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
-    pressure: ``ghost`` (SPEC §4's hydrostatic mirror ghosts) or ``field`` (plain mirror
+    ``scheme`` the pair terms by name (:data:`slosh_fmu.sph.schemes.SCHEMES`: ``standard``,
+    ``delta-sph``, ``delta-plus``, ``riemann``; docs/liquid.md); ``riemann_limiter`` the
+    eta of the ``riemann`` scheme's dissipation limiter; ``shifting`` the factor of the
+    ``delta-plus`` scheme's particle shifting (1: Sun et al. 2017); ``viscous_term`` the
+    operator of the liquid's viscosity (``strain-rate``: theory.md eqs. (7)-(8); ``laplacian``: Morris
+    et al. 1997); ``wall`` free-slip or no-slip; ``wall_pressure`` how the walls hold the hydrostatic
+    pressure: ``ghost`` (theory.md §3's hydrostatic mirror ghosts) or ``field`` (plain mirror
     ghosts plus the conservative wall field of :mod:`slosh_fmu.sph.wall_field`, which closes
     the inviscid energy budget); ``density_error_limit`` the blow-up check on
-    max |rho/rho0 - 1|; ``preset`` names the defaults used for keys not given.
+    max |rho/rho0 - 1|; ``preset`` names the defaults used for keys not given (``robust``,
+    the default chosen by measurement, docs/liquid.md; ``paper``: the paper's settings).
     """
 
     dx: float
-    preset: str = "paper"
-    kernel: str = "gaussian"
-    h_over_dx: float = 1.3
+    preset: str = DEFAULT_PRESET
+    kernel: str = PRESETS[DEFAULT_PRESET]["kernel"]
+    h_over_dx: float = PRESETS[DEFAULT_PRESET]["h_over_dx"]
     sound_speed: float = 0.0
     dt: float = 0.0
     cfl: float = 0.2
     force_factor: float = 0.25
-    xsph: float = 0.3
-    artificial_viscosity: float = 0.0
-    delta_sph: float = 0.0
+    xsph: float = PRESETS[DEFAULT_PRESET]["xsph"]
+    artificial_viscosity: float = PRESETS[DEFAULT_PRESET]["artificial_viscosity"]
+    delta_sph: float = PRESETS[DEFAULT_PRESET]["delta_sph"]
     wall: str = "free-slip"
     density_error_limit: float = 0.2
     wall_pressure: str = "ghost"
+    scheme: str = PRESETS[DEFAULT_PRESET]["scheme"]
+    riemann_limiter: float = 3.0
+    shifting: float = 1.0
+    viscous_term: str = "strain-rate"
 
     def __post_init__(self):
         check_positive("sph.dx", self.dx)
@@ -113,12 +123,17 @@ class SPHSettings:
         check_choice("sph.wall", self.wall, WALLS)
         check_choice("sph.wall_pressure", self.wall_pressure, WALL_PRESSURES)
         check_range("sph.density_error_limit", self.density_error_limit, 0.0, 1.0, lo_open=True)
+        schemes.scheme_info(self.scheme)
+        check_range("sph.riemann_limiter", self.riemann_limiter, 0.0, 1e3)
+        check_range("sph.shifting", self.shifting, 0.0, 10.0)
+        schemes.viscous_kind(self.viscous_term)
 
     @classmethod
     def from_dict(cls, d: dict) -> "SPHSettings":
-        """Apply the preset named in ``d`` (default ``paper``), then the keys given."""
+        """Apply the preset named in ``d`` (default :data:`~slosh_fmu.scene.presets.
+        DEFAULT_PRESET`, ``robust``), then the keys given."""
         d = dict(d)
-        preset = d.get("preset", "paper")
+        preset = d.get("preset", DEFAULT_PRESET)
         check_choice("sph.preset", preset, tuple(PRESETS))
         merged = {**PRESETS[preset], **d}
         return build_section(cls, merged, "sph")
