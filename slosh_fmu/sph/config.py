@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .eos import GAMMA
+from .schemes import Scheme, scheme_info
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,14 @@ class SPHConfig:
     noslip: bool
     density_error_limit: float
     wall_pressure: str = "ghost"
+    scheme: str = "standard"
+    riemann_limiter: float = 3.0
+    shifting: float = 1.0
+    viscous_term: str = "strain-rate"
+
+    @property
+    def scheme_info(self) -> Scheme:
+        return scheme_info(self.scheme)
 
     @property
     def dx_x(self) -> float:

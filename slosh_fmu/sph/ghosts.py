@@ -1,4 +1,4 @@
-"""Walls by mirror ghost particles, and the kinematic wall guard (SPEC §4).
+"""Walls by mirror ghost particles, and the kinematic wall guard (theory.md §3).
 
 The tank's inner walls, in tank coordinates (origin at the inner bottom-left corner):
 left x = 0, right x = L, floor y = 0, lid y = H. For each fluid particle within the
@@ -6,12 +6,12 @@ support radius r_s of a wall a ghost is placed at its mirror image with the same
 a particle near two walls also gets the doubly mirrored corner ghost.
 
 - Velocity: free-slip mirrors the normal component, no-slip reverses both; a corner ghost
-  has -v for either wall type (SPEC §4).
+  has -v for either wall type (theory.md §3).
 - Pressure, the hydrostatic mirror: p_g = p_a - 2 rho_a delta_a (g'.n) summed over the
   walls mirrored, with delta_a the distance to the wall, n the inward normal and g' the
   gravity in body components (gravity only, not the frame's acceleration, so that the
   slosh force has no direct feedthrough of the tank's acceleration). rho_g from the
-  inverse of eq. 12.
+  inverse of theory.md eq. (9).
 - Each ghost records its parent and a mirror code (bit 0: mirrored across a side wall,
   bit 1: across the floor or lid), from which the ghost's velocity gradient follows
   (needed by the viscous term of eqs. 6-7).
@@ -29,7 +29,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .eos import density
+from .eos import GAMMA, density
 
 
 @nb.njit(cache=True, inline="always")
@@ -61,7 +61,7 @@ def _put(k, gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode, x, y, vx, vy, p, m, 
     gvx[k] = vx
     gvy[k] = vy
     gp[k] = p
-    grho[k] = density(max(p, -0.99 * rho0 * c0 * c0 / 7.0), rho0, c0)
+    grho[k] = density(max(p, -0.99 * rho0 * c0 * c0 / GAMMA), rho0, c0)
     gm[k] = m
     gparent[k] = parent
     gcode[k] = code
@@ -69,7 +69,7 @@ def _put(k, gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode, x, y, vx, vy, p, m, 
 
 @nb.njit(cache=True)
 def make_ghosts(x, y, vx, vy, rho, p, m, length, height, rs, lid, noslip, gxb, gyb, rho0, c0, n_ghost):
-    """Build the mirror ghosts of SPEC §4 for the fluid particles (tank coordinates).
+    """Build the mirror ghosts of theory.md §3 for the fluid particles (tank coordinates).
 
     ``gxb, gyb``: gravity in body components. Returns arrays
     (x, y, vx, vy, p, rho, m, parent, code) of length ``n_ghost`` (from :func:`count_ghosts`).
@@ -186,7 +186,7 @@ def ghost_velocity_gradient(gparent, gcode, noslip, gxx, gxy, gyx, gyy, out):
 
 @nb.njit(cache=True)
 def wall_guard(x, y, vx, vy, m, length, height, cmx, cmy, margin):
-    """Reflect any particle a drift carried through a wall (SPEC §4 kinematic guard).
+    """Reflect any particle a drift carried through a wall (theory.md §3 kinematic guard).
 
     Position and relative velocity are mirrored; a particle ends at least ``margin``
     inside. Returns (count, Jx, Jy, Jm): reflections, and the impulse m dv applied to the

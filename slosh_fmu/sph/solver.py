@@ -1,14 +1,14 @@
-"""The SPH liquid in the tank frame: state, time stepping, slosh load (SPEC §2-5).
+"""The SPH liquid in the tank frame: state, time stepping, slosh load (theory.md §1-§4).
 
 :class:`SPHSolver` holds the particle arrays and advances them with kick-drift-kick
-leapfrog (SPEC §2), split in two halves so that a coupled tank can be advanced in the
+leapfrog (theory.md §1), split in two halves so that a coupled tank can be advanced in the
 same half-steps:
 
 1. :meth:`SPHSolver.kick_drift` (dt, phi at t+dt): half kick of velocity and density with
    the rates at t, drift of positions (plus XSPH), the wall guard, then the interaction
    forces at t+dt. These give the slosh load at t+dt, which depends on the liquid's state
-   only (SPEC §5): the tank can solve its acceleration at t+dt from it.
-2. :meth:`SPHSolver.complete` (dt, tank kinematics at t+dt): the frame terms (SPEC §3) give
+   only (theory.md §4): the tank can solve its acceleration at t+dt from it.
+2. :meth:`SPHSolver.complete` (dt, tank kinematics at t+dt): the frame terms (theory.md §2) give
    the relative accelerations at t+dt, then the second half kick.
 
 Velocity-dependent terms at t+dt (continuity, Coriolis, viscosity, XSPH) are evaluated
@@ -24,13 +24,14 @@ from __future__ import annotations
 import copy
 import hashlib
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numba as nb
 import numpy as np
 
-from ..errors import SimulationDiverged
+from ..errors import SimulationDiverged, SoundSpeedWarning
 from ..mechanics.frame import (
     Kinematics,
     absolute_acceleration_sums,
@@ -42,10 +43,12 @@ from ..mechanics.frame import (
 )
 from ..mechanics.motion import motion_kinematics
 from .config import SPHConfig
-from .eos import density
+from .eos import GAMMA, density, needed_sound_speed
 from .ghosts import wall_guard
+from .kernels import w as kernel_w
 from .neighbours import build_cells, grid_for_tank
 from .pair_loop import PARALLEL_MIN_PARTICLES, PairParams, evaluate
+from .schemes import SHIFT_CAP, SHIFT_FACTOR, viscous_kind
 from .wall_field import field_table, wall_field_acceleration, wall_field_energy, wall_field_torque
 
 #: default :attr:`SPHSolver.resort_interval` (steps)
@@ -75,6 +78,8 @@ class ParticleState:
 
 #: check_health's time-step collapse limit, a fraction of the still liquid's step
 DT_COLLAPSE = 1e-3
+#: the Mach number max |v| / c0 at which the Mach watch warns (the automatic c0 aims at 0.1)
+MACH_WATCH = 0.15
 
 
 def step_towards(dt_stable: float, remaining: float) -> float:
@@ -92,8 +97,8 @@ def step_towards(dt_stable: float, remaining: float) -> float:
 def hydrostatic_lattice(cfg: SPHConfig) -> ParticleState:
     """Particles on the regular lattice of :class:`SPHConfig` (cell centres of nx x ny
     cells filling the liquid rectangle exactly), at rest, with the hydrostatic pressure
-    p = rho0 g (d - y) and density from the inverted eq. 12; mass m = rho * dx_x * dx_y,
-    so that the initial state is the SPH-consistent hydrostatic equilibrium (SPEC §2)."""
+    p = rho0 g (d - y) and density from the inverted theory.md eq. (9); mass m = rho * dx_x * dx_y,
+    so that the initial state is the SPH-consistent hydrostatic equilibrium (theory.md §1)."""
     dxx, dxy = cfg.dx_x, cfg.dx_y
     xs = (np.arange(cfg.nx) + 0.5) * dxx
     ys = (np.arange(cfg.ny) + 0.5) * dxy
@@ -109,21 +114,26 @@ def hydrostatic_lattice(cfg: SPHConfig) -> ParticleState:
 
 # ------------------------------------------------------------------ fused step kernels
 # The per-particle work of a step outside the pair loops, one pass each (no numpy
-# temporaries): SPEC §2's half kicks and drift with the wall guard of §4, the frame terms
+# temporaries): theory.md §1's half kicks and drift with the wall guard of §4, the frame terms
 # of §3 with the second half kick, the ghost-force sums of §5 and the step-size maxima.
 
 
 @nb.njit(cache=True)
 def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy,
-                       margin):
-    """Half kick (v, rho), drift with XSPH (eq. 11), the wall guard on the half-step
-    velocity, then the predicted v*, rho* at t + dt. Returns (vxh, vyh, rhoh, vxp, vyp,
-    rhop, n_guard, jx, jy, jm)."""
+                       margin, shift):
+    """Half kick (v, rho), drift with XSPH (eq. 11) and, if ``shift = (c, cap)`` has
+    c > 0, the particle shifting dr = -c U_max dt S of the ``delta-plus`` scheme (S in
+    rate columns 9, 10; |dr| <= cap), the wall guard on the half-step velocity, then the
+    predicted v*, rho* at t + dt. Returns (vxh, vyh, rhoh, vxp, vyp, rhop, n_guard, jx,
+    jy, jm)."""
     n = x.shape[0]
     h = 0.5 * dt
     vxh = np.empty(n)
     vyh = np.empty(n)
     rhoh = np.empty(n)
+    sc = 0.0
+    if shift[0] > 0.0 and rates.shape[1] > 10:
+        sc = shift[0] * math.sqrt(_max_sq(vx, vy)) * dt
     for i in range(n):
         a = vx[i] + h * ax[i]
         b = vy[i] + h * ay[i]
@@ -132,6 +142,16 @@ def _kick_drift_kernel(x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, he
         rhoh[i] = rho[i] + h * rates[i, 2]
         x[i] += dt * (a + xsph * rates[i, 3])
         y[i] += dt * (b + xsph * rates[i, 4])
+        if sc > 0.0:
+            sx = -sc * rates[i, 9]
+            sy = -sc * rates[i, 10]
+            s2 = sx * sx + sy * sy
+            if s2 > shift[1] * shift[1]:
+                f = shift[1] / math.sqrt(s2)
+                sx *= f
+                sy *= f
+            x[i] += sx
+            y[i] += sy
     n_g, jx, jy, jm = wall_guard(x, y, vxh, vyh, m, length, height, cmx, cmy, margin)
     vxp = np.empty(n)
     vyp = np.empty(n)
@@ -185,7 +205,7 @@ def _max_sq(ax, ay):
 
 @nb.njit(cache=True)
 def _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0):
-    """:meth:`SPHSolver.stable_dt` (SPEC §2): the fixed dt if > 0, else the smallest of the
+    """:meth:`SPHSolver.stable_dt` (theory.md §1): the fixed dt if > 0, else the smallest of the
     acoustic CFL, the force and the viscous conditions."""
     if dt_fixed > 0.0:
         return dt_fixed
@@ -207,10 +227,11 @@ _step_towards_jit = nb.njit(cache=True)(step_towards)
 def _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height):
     """:meth:`SPHSolver.check_health`'s per-particle checks in one pass: non-finite
     counts of (x, y, vx, vy, rho, ax, ay), max |rho/rho0 - 1| (meaningful when all are
-    finite), particles outside the tank."""
+    finite), particles outside the tank, and the Mach watch's max |v|^2 (relative)."""
     bad = np.zeros(7, np.int64)
     err = 0.0
     outside = 0
+    v2 = 0.0
     for i in range(x.shape[0]):
         if not np.isfinite(x[i]):
             bad[0] += 1
@@ -229,9 +250,12 @@ def _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height):
         e = abs(rho[i] / rho0 - 1.0)
         if e > err:
             err = e
+        q = vx[i] * vx[i] + vy[i] * vy[i]
+        if q > v2:
+            v2 = q
         if x[i] < 0.0 or x[i] > length or y[i] < 0.0 or y[i] > height:
             outside += 1
-    return bad, err, outside
+    return bad, err, outside, v2
 
 
 @nb.njit(cache=True)
@@ -249,16 +273,17 @@ def cell_order(x, y, xmin, ymin, cell, ncx, ncy):
 
 @nb.njit(cache=True)
 def _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_now, dt_floor):
-    """Whether :meth:`SPHSolver.check_health` passes (the same checks in the same terms):
-    ``dt_now`` is the stable step of the state, ``dt_floor`` DT_COLLAPSE times the still
-    liquid's step (negative: no collapse check, fixed dt)."""
-    bad, err, outside = _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height)
+    """Whether :meth:`SPHSolver.check_health` passes (the same checks in the same terms),
+    with the density error and max |v|^2 of the Mach watch: ``dt_now`` is the stable step
+    of the state, ``dt_floor`` DT_COLLAPSE times the still liquid's step (negative: no
+    collapse check, fixed dt)."""
+    bad, err, outside, v2 = _health_scan(x, y, vx, vy, rho, ax, ay, rho0, length, height)
     for k in range(bad.shape[0]):
         if bad[k]:
-            return False
+            return False, err, v2
     if err > rho_limit or outside:
-        return False
-    return not dt_now < dt_floor
+        return False, err, v2
+    return not dt_now < dt_floor, err, v2
 
 
 #: the modules whose compiled code the multi-step loop links in (numba's disk cache
@@ -286,19 +311,22 @@ def _make_advance_kernel(linked_digest: str):
     def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_target,
                         step_count, resort, mkind, mpar, pp, parallel, length, height, noslip,
                         cmx, cmy, margin, xsph, gravity, dt_fixed, cfl, h, c0, force_factor,
-                        mu, rho0, rho_limit, dt_floor):
+                        mu, rho0, rho_limit, dt_floor, shift):
         """The multi-step path of :meth:`SPHSolver.advance_prescribed`: whole steps under
         the built-in motion ``(mkind, mpar)`` (:func:`~slosh_fmu.mechanics.motion.motion_kinematics`)
         until ``t_target`` or a failed health check, in one compiled loop. Each step is the
         step-by-step path's sequence of the same compiled kernels (stable dt and
         :func:`step_towards`, kick/drift/guard, the cell re-sort every ``resort`` steps,
-        :func:`evaluate` with gravity's body components at phi(t + dt), eq. 9's frame
+        :func:`evaluate` with gravity's body components at phi(t + dt), theory.md eq. (20)'s frame
         terms, the second half kick, time = t + dt, the health checks), so it gives the
         same state to round-off.
 
         Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step
         count, steps taken, guard reflections summed, the last step's (dt, n_ghost,
-        n_guard, jx, jy, jm) and whether the last step passed the health checks."""
+        n_guard, jx, jy, jm), whether the last step passed the health checks, and the
+        largest density error and |v|^2 after any step (the Mach watch). The
+        scheme's apparent gravity takes the frame's transport acceleration of the step
+        before (as :meth:`SPHSolver.kick_drift` does), starting from ``pp``'s."""
         key = linked_digest  # noqa: F841  (the closure cell in the cache key)
         xmin = pp[10]
         ymin = pp[11]
@@ -315,6 +343,12 @@ def _make_advance_kernel(linked_digest: str):
         jm = 0.0
         healthy = True
         dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
+        lacx = pp[20]
+        lacy = pp[21]
+        lom = pp[22]
+        lal = pp[23]
+        err_seen = 0.0
+        v2_seen = 0.0
         while time < t_target - 1e-12:
             remaining = t_target - time
             dt = _step_towards_jit(dt_next, remaining)
@@ -322,7 +356,8 @@ def _make_advance_kernel(linked_digest: str):
             kx, ky, kphi, kvx, kvy, kom, kax, kay, kal = motion_kinematics(mkind, mpar, t_next)
             # first half (SPHSolver.kick_drift)
             vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
-                x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin)
+                x, y, vx, vy, rho, ax, ay, rates, m, dt, xsph, length, height, cmx, cmy, margin,
+                shift)
             guard_total += n_g
             if resort > 0 and step_count % resort == 0:
                 order, same = cell_order(x, y, xmin, ymin, cell, ncx, ncy)
@@ -336,11 +371,18 @@ def _make_advance_kernel(linked_digest: str):
                     vxp = vxp[order]
                     vyp = vyp[order]
                     rhop = rhop[order]
+                    if rates.shape[1] > 7:  # the scheme's lagged density gradient
+                        rates = rates[order]
             gxb, gyb = to_body_jit(kphi, 0.0, -gravity)
             ppn = (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], gxb, gyb, xmin, ymin,
-                   cell, ncx, ncy)
-            rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
-                                      parallel)
+                   cell, ncx, ncy, pp[15], pp[16], pp[17], pp[18], pp[19], lacx, lacy, lom, lal,
+                   pp[24], pp[25])
+            if rates.shape[1] > 7:
+                rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
+                                          parallel, None, rates[:, 7:9])
+            else:
+                rates, n_ghost = evaluate(x, y, vxp, vyp, rhop, m, length, height, noslip, ppn,
+                                          parallel)
             evx = vxp
             evy = vyp
             # second half (SPHSolver.complete): frame terms (eq. 9) at t + dt, second kick
@@ -349,16 +391,23 @@ def _make_advance_kernel(linked_digest: str):
             relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
                                              kom, kal, ax, ay)
             vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
+            lacx = acx
+            lacy = acy
+            lom = kom
+            lal = kal
             time = t_next
             step_count += 1
             steps += 1
             dt_next = _stable_dt(vx, vy, ax, ay, dt_fixed, cfl, h, c0, force_factor, mu, rho0)
-            if not _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit, dt_next,
-                            dt_floor):
+            ok, err, v2 = _healthy(x, y, vx, vy, rho, ax, ay, rho0, length, height, rho_limit,
+                                   dt_next, dt_floor)
+            err_seen = max(err_seen, err)
+            v2_seen = max(v2_seen, v2)
+            if not ok:
                 healthy = False
                 break
         return (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-                dt, n_ghost, n_g, jx, jy, jm, healthy)
+                dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen)
 
     return _advance_kernel
 
@@ -391,7 +440,7 @@ class StepInfo:
 
 
 class SPHSolver:
-    """Weakly-compressible SPH of the liquid in the tank's body frame (SPEC §2-5).
+    """Weakly-compressible SPH of the liquid in the tank's body frame (theory.md §1-§4).
 
     Parameters
     ----------
@@ -427,32 +476,57 @@ class SPHSolver:
         self.info = StepInfo()
         self._vh = None
         self._pred = None
+        #: the Mach watch: largest relative speed and density error seen, its warning
+        self.max_speed_seen = 0.0
+        self.max_density_error_seen = 0.0
+        self.sound_speed_warning = ""
         self._rates_at(self.state.x, self.state.y, self.state.vx, self.state.vy,
                        self.state.rho, kinematics.phi)
         self._frame(kinematics, self.state.vx, self.state.vy)
 
     # -- building blocks ---------------------------------------------------------------
-    def pair_params(self, phi: float) -> PairParams:
-        """The pair loops' scalars with gravity in body components at angle ``phi``."""
+    def pair_params(self, phi: float, kin: Kinematics | None = None) -> PairParams:
+        """The pair loops' scalars with gravity in body components at angle ``phi``, and
+        the scheme's (:mod:`slosh_fmu.sph.schemes`) with the frame's transport acceleration of
+        ``kin`` (default: the solver's current kinematics) for the apparent gravity."""
         c = self.cfg
         gxb, gyb = to_body(phi, 0.0, -c.gravity)
         g = self.grid
+        kin = self.kin if kin is None else kin
+        acx, acy = to_body(kin.phi, kin.ax, kin.ay)
+        sch = c.scheme_info
+        w0 = kernel_w(c.kernel_id, c.dx, c.h) if (sch.shifting and c.shifting > 0.0) else 0.0
         return PairParams(c.kernel_id, c.h, c.support_radius, c.c0, c.rho0, c.viscosity,
                           c.artificial_viscosity, c.delta_sph, gxb, gyb, g.xmin, g.ymin,
-                          g.cell, g.ncx, g.ncy)
+                          g.cell, g.ncx, g.ncy, sch.diffusion, int(sch.riemann),
+                          c.riemann_limiter, viscous_kind(c.viscous_term), w0, acx, acy,
+                          kin.omega, kin.alpha, c.cm_x, c.cm_y)
+
+    def _shift_args(self) -> tuple[float, float]:
+        """(c, cap) of the drift's particle shifting: c = SHIFT_FACTOR shifting h
+        (dr = -c U_max dt S), 0 without shifting; cap = SHIFT_CAP h."""
+        c = self.cfg
+        on = c.scheme_info.shifting and c.shifting > 0.0
+        return (SHIFT_FACTOR * c.shifting * c.h if on else 0.0, SHIFT_CAP * c.h)
 
     def _pair_tuple(self, phi: float) -> tuple:
         """:meth:`pair_params` as the plain tuple the numba loops take, kept while phi
-        (hence gravity's body components) and the config object are unchanged."""
-        key = (phi, id(self.cfg))
+        (hence gravity's body components), the frame's accelerations and the config
+        object are unchanged."""
+        k = self.kin
+        key = (phi, id(self.cfg), k.phi, k.ax, k.ay, k.omega, k.alpha)
         if self._pp_key != key:
             self._pp = tuple(self.pair_params(phi))
             self._pp_key = key
         return self._pp
 
     def _rates_at(self, x, y, vx, vy, rho, phi):
+        # the renormalised diffusion takes the density gradient of the step before (rate
+        # columns 7, 8; slosh_fmu.sph.pair_loop.evaluate), the first evaluation its own pass
+        grad_prev = self.rates[:, 7:9] if self.rates.shape[1] > 7 else None
         out, ng = evaluate(x, y, vx, vy, rho, self.state.m, self.cfg.length, self.cfg.height,
-                           self.cfg.noslip, self._pair_tuple(phi), self.parallel, self._wall_table)
+                           self.cfg.noslip, self._pair_tuple(phi), self.parallel, self._wall_table,
+                           grad_prev)
         self.rates = out
         self.info.n_ghost = ng
         self._eval_v = (vx, vy)
@@ -490,7 +564,7 @@ class SPHSolver:
         margin = 1e-6 * c.dx
         vxh, vyh, rhoh, vxp, vyp, rhop, n_g, jx, jy, jm = _kick_drift_kernel(
             s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay, r, s.m, dt, c.xsph, c.length, c.height,
-            c.cm_x, c.cm_y, margin)
+            c.cm_x, c.cm_y, margin, self._shift_args())
         self.info = StepInfo(dt=dt, n_guard=n_g, guard_jx=jx, guard_jy=jy, guard_jm=jm)
         self.total_guard += n_g
         k = self.resort_interval
@@ -536,7 +610,7 @@ class SPHSolver:
         self.state.vy = self.state.vy - jy
 
     def set_kinematics(self, kin: Kinematics) -> None:
-        """New tank kinematics at the current time (a co-simulation input, SPEC §3): every
+        """New tank kinematics at the current time (a co-simulation input, theory.md §2): every
         particle keeps its absolute velocity across the tank's velocity jump, and the
         relative accelerations are re-evaluated in the new frame (same interaction
         forces). Nothing changes when ``kin`` equals the current kinematics."""
@@ -596,9 +670,10 @@ class SPHSolver:
             int(self.resort_interval), int(kind), np.array(params, dtype=np.float64),
             self._pair_tuple(self.kin.phi), bool(self.parallel), c.length, c.height, c.noslip,
             c.cm_x, c.cm_y, 1e-6 * c.dx, c.xsph, c.gravity, c.dt, c.cfl, c.h, c.c0,
-            c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor())
+            c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor(),
+            self._shift_args())
         (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-         dt, n_ghost, n_g, jx, jy, jm, healthy) = out
+         dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen) = out
         if steps == 0:
             return 0
         s.x, s.y, s.vx, s.vy, s.rho, s.m = x, y, vx, vy, rho, m
@@ -610,6 +685,7 @@ class SPHSolver:
         self.info = StepInfo(dt=dt, n_ghost=n_ghost, n_guard=n_g, guard_jx=jx, guard_jy=jy,
                              guard_jm=jm)
         self.kin = motion.kinematics(time)
+        self.watch_sound_speed(math.sqrt(v2_seen), err_seen)
         if not healthy:
             self.check_health()  # raises with the step-by-step path's message
         return steps
@@ -617,11 +693,11 @@ class SPHSolver:
     # -- loads and diagnostics -------------------------------------------------------------
     def evaluated_velocity(self) -> tuple[np.ndarray, np.ndarray]:
         """The relative velocities at which ``rates`` were last evaluated (the predicted
-        v* of the step just taken, SPEC §2), in the current particle order."""
+        v* of the step just taken, theory.md §1), in the current particle order."""
         return self._eval_v
 
     def wall_load(self) -> WallLoad:
-        """F'_C and M_C summed from the ghosts' forces on the fluid (SPEC §5 check)."""
+        """F'_C and M_C summed from the ghosts' forces on the fluid (theory.md §4 check)."""
         s = self.state
         fx, fy, mz = _wall_sums(s.x, s.y, self.rates, self.cfg.cm_x, self.cfg.cm_y)
         return WallLoad(fx, fy, mz)
@@ -683,7 +759,7 @@ class SPHSolver:
         """The Tait liquid's stored elastic energy sum m u(rho), u = int p/rho^2 drho
         from rho0 (eq. 12) (J/m)."""
         c, rho = self.cfg, self.state.rho
-        b, g, r0 = c.p0, 7.0, c.rho0
+        b, g, r0 = c.p0, GAMMA, c.rho0
         u = b * (rho ** (g - 1) / ((g - 1) * r0**g) + 1.0 / rho) - b * (1.0 / ((g - 1) * r0) + 1.0 / r0)
         return float(np.sum(self.state.m * u))
 
@@ -717,21 +793,23 @@ class SPHSolver:
 
     def check_health(self) -> None:
         """Raise :class:`SimulationDiverged` naming the check, the time and the value if the
-        state shows a blow-up (issue 7): non-finite values, density deviation beyond
+        state shows a blow-up: non-finite values, density deviation beyond
         ``density_error_limit``, a particle outside the tank, or the adaptive time step
-        (SPEC §2) collapsed below :data:`DT_COLLAPSE` times the still liquid's step
+        (theory.md §1) collapsed below :data:`DT_COLLAPSE` times the still liquid's step
         (acoustic cfl h / c0, or the viscous one if smaller): a speed near 1/DT_COLLAPSE
         times c0 or an acceleration that only a blow-up gives; left alone, the stepping
         loops would crawl on and hang the host."""
         s, c = self.state, self.cfg
         # one fused pass for the per-particle checks (the same counts and maximum)
-        bad, err, outside = _health_scan(s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay, c.rho0,
-                                         c.length, c.height)
+        bad, err, outside, v2 = _health_scan(s.x, s.y, s.vx, s.vy, s.rho, self.ax, self.ay,
+                                             c.rho0, c.length, c.height)
         for k, name in enumerate(("x", "y", "vx", "vy", "rho", "ax", "ay")):
             if bad[k]:
                 raise SimulationDiverged(self.time, f"non-finite {name}", float(bad[k]), "count of particles")
+        self.watch_sound_speed(math.sqrt(v2), err)
         if err > c.density_error_limit:
-            raise SimulationDiverged(self.time, "max |rho/rho0 - 1|", err, f"limit {c.density_error_limit}")
+            raise SimulationDiverged(self.time, "max |rho/rho0 - 1|", err,
+                                     f"limit {c.density_error_limit}; {self.sound_speed_advice()}")
         outside = int(outside)
         if outside:
             raise SimulationDiverged(self.time, "particles outside the tank", outside)
@@ -745,10 +823,49 @@ class SPHSolver:
                                          f"collapsed below {DT_COLLAPSE:g} x the still "
                                          f"liquid's step {ref:.3g} s")
 
+    # -- the Mach watch (theory.md eq. (79)) ------------------------------------------------
+    def watch_sound_speed(self, max_speed: float, density_error: float) -> None:
+        """Record the largest relative speed and density error seen; the first time the
+        Mach number max |v| / c0 passes :data:`MACH_WATCH` or the density error half its
+        limit, warn (:class:`~slosh_fmu.errors.SoundSpeedWarning`, once per solver) naming
+        the sound speed the liquid needs and the parameter to set. ``sound_speed_warning``
+        holds the message ('' until then)."""
+        c = self.cfg
+        if max_speed > self.max_speed_seen:
+            self.max_speed_seen = max_speed
+        if density_error > self.max_density_error_seen:
+            self.max_density_error_seen = density_error
+        if self.sound_speed_warning:
+            return
+        if (self.max_speed_seen > MACH_WATCH * c.c0
+                or self.max_density_error_seen > 0.5 * c.density_error_limit):
+            self.sound_speed_warning = (
+                f"t = {self.time:.4g} s: the liquid reached Mach {self.max_speed_seen / c.c0:.3f} "
+                f"(max |v| = {self.max_speed_seen:.3g} m/s relative to the tank) and a density "
+                f"error of {self.max_density_error_seen:.3g} (limit {c.density_error_limit:g}); "
+                f"{self.sound_speed_advice()}")
+            warnings.warn(self.sound_speed_warning, SoundSpeedWarning, stacklevel=2)
+
+    def needed_sound_speed(self) -> float:
+        """The c0 the liquid needs from what this run has seen (:func:`~slosh_fmu.sph.eos.
+        needed_sound_speed`)."""
+        c = self.cfg
+        return needed_sound_speed(c.c0, self.max_speed_seen, self.max_density_error_seen,
+                                  c.density_error_limit)
+
+    def sound_speed_advice(self) -> str:
+        """The watch's advice: the c0 needed, the one used, and the parameter to set."""
+        need = max(self.needed_sound_speed(), self.cfg.c0)
+        return (f"the liquid needs a sound speed c0 >= {math.ceil(need):.0f} m/s (this run "
+                f"has c0 = {self.cfg.c0:.3g} m/s): set sph.sound_speed (the FMU parameter "
+                "sound_speed) to it")
+
     # -- state for rollback ----------------------------------------------------------------
     def snapshot(self) -> dict:
-        """Everything needed to resume bit-identically (arrays copied)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table")})
+        """Everything needed to resume bit-identically (arrays copied); the Mach watch's
+        warning is not rolled back (it is given once)."""
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in (
+            "cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table", "sound_speed_warning")})
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""

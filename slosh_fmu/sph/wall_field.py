@@ -1,6 +1,6 @@
-"""A conservative wall field: the hydrostatic wall correction from a potential (issue 3).
+"""A conservative wall field: the hydrostatic wall correction from a potential.
 
-SPEC §4 gives each mirror ghost the hydrostatic pressure p_g = p_a - 2 rho_a delta_a
+theory.md §3 gives each mirror ghost the hydrostatic pressure p_g = p_a - 2 rho_a delta_a
 (g' . n): without it the plain mirror (p_g = p_a) leaves the layers next to a wall with
 a spurious acceleration, about -0.6 g at the floor. That correction is attached to the
 ghost of each particle and acts on its neighbours, whose ghosts carry other corrections,
@@ -10,7 +10,7 @@ W_nc that no energy accounts for (the pendulum: 6.7 % of the swing energy at dx 
 
 ``wall_pressure = "field"`` replaces it by a body force near each wall that depends on
 the particle's distance delta_w to the wall only, and keeps the ghosts' pressures as they
-are where SPEC §4's ghosts clamp them at zero (the clamp, against suction at the walls,
+are where theory.md §3's ghosts clamp them at zero (the clamp, against suction at the walls,
 does work too: at dx = 10 mm it fed the inviscid pendulum's spurious flow, W_nc 109 % of
 the swing energy with the clamp, 0.9 % without). In the continuum, the plain mirror
 misses, at a particle a distance delta from a wall with inward normal n, the pull of
@@ -27,7 +27,7 @@ first layer (delta = dx/2, Gaussian h = 1.3 dx) Gt = 0.59. It is the gradient of
 summed over the four walls (the lid's field vanishes unless liquid is near it). V depends
 on the particles' tank coordinates and, through g' = A^T g, on the tank's angle phi: the
 liquid feels -grad V (added to its interaction forces and, as a wall force, to the
-ghost-summed load of SPEC §5), and the tank feels in addition the torque
+ghost-summed load of theory.md §4), and the tank feels in addition the torque
 
     (F3) M_phi = -dV/dphi,   dg'/dphi = (g'_y, -g'_x),
 
