@@ -51,6 +51,7 @@ def parse_sph(items) -> dict:
 
 
 def main(argv=None) -> int:
+    global RESULTS
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="dist", help="folder for the FMUs (default dist)")
     ap.add_argument("--dx", default="0.032,0.024,0.016,0.012", help="m, SPH spacings")
@@ -61,7 +62,9 @@ def main(argv=None) -> int:
                          "the slosh FMU's own defaults); --sph overrides its keys")
     ap.add_argument("--sph", action="append", metavar="KEY=VALUE",
                     help="a slosh FMU setting for the SPH runs (repeatable)")
+    ap.add_argument("--results", default=str(RESULTS), help="folder of the md, csv (and png)")
     args = ap.parse_args(argv)
+    RESULTS = Path(args.results)
     sph = {**(preset_parameters(args.preset) if args.preset else {}), **parse_sph(args.sph)}
     cases = [("linear", None)] + [("sph", float(v)) for v in args.dx.split(",")]
     theory = sorted(tld.peaks(SYSTEM), key=lambda p: p.omega)

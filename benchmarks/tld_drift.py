@@ -65,6 +65,7 @@ def track(t, x, force, omega):
 
 
 def main(argv=None) -> int:
+    global RESULTS
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="dist", help="folder for the FMUs (default dist)")
     ap.add_argument("--force", type=float, default=10.0, help="N, amplitude F0")
@@ -73,7 +74,9 @@ def main(argv=None) -> int:
     ap.add_argument("--dx", type=float, default=0.032, help="m, SPH spacing")
     ap.add_argument("--sph", action="append", metavar="KEY=VALUE",
                     help="a slosh FMU setting for the SPH run (repeatable)")
+    ap.add_argument("--results", default=str(RESULTS), help="folder of the md, csv (and png)")
     args = ap.parse_args(argv)
+    RESULTS = Path(args.results)
     sph = parse_sph(args.sph)
     out = {}
     for liquid in ("linear", "sph"):
