@@ -19,7 +19,7 @@ sway: omega_1 = sqrt(g k tanh(k d)), k = pi / L ((T5) of docs/tld.md). The scrip
     python build_fmu.py --out dist      # optional: the script builds what is missing
     python examples/tld.py [--duration 30] [--liquid sph] [--dx auto] [--out dist] [--libcosim]
 
-Takes about a minute on one core (SPH at 6 particle layers).
+Takes about a minute of CPU on one core (SPH at 6 particle layers).
 """
 
 from __future__ import annotations
