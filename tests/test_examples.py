@@ -123,5 +123,5 @@ def test_tld_example_sph_damper_lowers_the_resonance_within_linear_theorys_band(
             x = tld.forced_response(damper, t, tld_example.FORCE, omega)
             band.append(bare / tld_example.late_peak(t, x, 20.0))
     assert min(band) > 4.0                      # 4.7 .. 21: the band is a reduction
-    # measured: 7.0 with the default liquid (8.6 with the previous one)
+    # measured: 7.0 with the default liquid
     assert min(band) <= r["reduction"] <= max(band), (r["reduction"], min(band), max(band))
