@@ -220,23 +220,22 @@ def test_light_tank_is_stable_with_the_tank_wall_step_limit():
 def test_light_tank_without_the_step_limit_is_wrong_before_it_diverges():
     # Tank B's liquid (184 kg/m) in a 1.84 kg/m tank (m_liq / m = 100) pushed by 30 N,
     # dx = 48 mm, 0.5 s: small amplitude, so the linear mechanical model is the reference.
-    # With a fixed step of 0.6 ms (omega_w dt = 0.99, omega_w the tank-wall mode) the run
+    # At the liquid's own step (omega_w dt = 0.95, omega_w the tank-wall mode) the run
     # passes every health check but the tank-wall mode corrupts the exchange: the tank's
-    # velocity is off the linear model's by 2.5 times its amplitude (measured; asserted:
-    # more than the amplitude itself; at the liquid's adaptive step, omega_w dt = 0.82, it
-    # is 3 %, at 0.8 ms 10 times). With the limit omega_w dt <= 0.25 it is within 5 %
-    # (regression guard: measured 2.9 % with 20 x 4 particles).
-    base = load_scene("paper-c-500N-100kg").replace(
+    # velocity is off the linear model's by 20 times its amplitude (measured; 9 times at
+    # omega_w dt = 0.8; asserted: more than the amplitude itself). With the limit
+    # omega_w dt <= 0.25 it is within 5 % (regression guard: measured 4.2 % with 20 x 4
+    # particles; the SPH liquid at 4 layers against the linear model).
+    scene = load_scene("paper-c-500N-100kg").replace(
         sph={"dx": 0.048}, body={"mass": 1.843, "push_amplitude": 30.0})
     errors = {}
-    for factor, dt in ((0.0, 6e-4), (0.25, 0.0)):
-        scene = base.replace(sph={"dt": dt})
+    for factor in (0.0, 0.25):
         solver = MonolithicSolver.from_scene(scene, tank_step_factor=factor)
         if factor == 0.0:
-            assert solver.tank_wall_omega * dt == pytest.approx(0.99, abs=0.01)
+            assert solver.tank_wall_omega * solver.liquid.stable_dt() > 0.5
         r = simulate_coupled(scene, duration=0.5, solver=solver)
         assert r.success, r.message
         v_lin = coupled_references(scene, r.table["time"], r.liquid_mass)["vx_linear"]
         errors[factor] = np.max(np.abs(r.table["vx"] - v_lin)) / np.max(np.abs(v_lin))
-    assert errors[0.25] < 0.05
-    assert errors[0.0] > 1.0
+    assert errors[0.25] < 0.05, errors
+    assert errors[0.0] > 1.0, errors
