@@ -321,8 +321,11 @@ def test_libcosim_equals_the_fmpy_jacobi_master(fmu_dir, tld_ssd):
     """libcosim's fixed-step algorithm is a Jacobi scheme: the fmpy Jacobi master with the
     instantaneous load and no tank-wall substeps runs the same exchange, so the two agree
     to round-off (the reasons they are not bit-identical are those of test_libcosim.py:
-    libcosim's integer-nanosecond time and its propagated initial values); tolerance 1e-9
-    of each signal's largest magnitude, measured 2e-13 (x) .. 8e-11 (slosh_Fx)."""
+    libcosim's integer-nanosecond time and its propagated initial values, which the SPH
+    liquid's particle dynamics then amplify over the run); tolerance 1e-8 of each signal's
+    largest magnitude over 1 s, measured with the default liquid
+    5e-12 (x) .. 2.6e-9 (slosh_Fx); exchanges one step apart differ by percents (Jacobi
+    against Gauss-Seidel: 1.2e-2 .. 4.3e-2 in benchmarks/results/tld_libcosim.md)."""
     table, params = tld_ssd
     r = cosimulate_fmus(fmu_dir / "SloshTank.fmu", params["slosh"], fmu_dir / "Structure.fmu",
                         params["structure"], duration=1.0, master="jacobi", step=0.01,
@@ -332,7 +335,7 @@ def test_libcosim_equals_the_fmpy_jacobi_master(fmu_dir, tld_ssd):
     np.testing.assert_allclose(table["time"], ref["time"], rtol=0, atol=1e-12)
     for name in ("x", "vx", "ax", "slosh_Fx", "eta_left"):
         scale = np.max(np.abs(ref[name]))
-        assert np.max(np.abs(table[name] - ref[name])) <= 1e-9 * scale, name
+        assert np.max(np.abs(table[name] - ref[name])) <= 1e-8 * scale, name
 
 
 def test_iterative_master_removes_the_lag_of_the_jacobi_exchange(fmu_dir):
