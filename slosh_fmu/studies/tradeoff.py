@@ -152,7 +152,7 @@ def make_study(scene_name: str, *, quick: bool = False, base_dx: float | None = 
     study = Study(scene=scene_name, duration=float(dur), base=base, reference=kind,
                   coupled=scene.body is not None)
     if quick:
-        study.families = {"dx": [2.0 * dx0], "delta_sph": [0.1], "artificial_viscosity": [0.05]}
+        study.families = {"dx": [2.0 * dx0], "delta_sph": [0.05], "artificial_viscosity": [0.05]}
         return _drop_invalid(study, scene)
     factors = dx_factors or (2.0, math.sqrt(2.0), 1.0 / math.sqrt(2.0), 0.5)
     dxs = [dx0 * f for f in factors]
