@@ -257,6 +257,7 @@ def part_violent(out, names, quick, c0_rule="auto", coarse=1.0, only=None):
     tag = "" if c0_rule == "auto" else f"_{c0_rule}"
     if coarse != 1.0:
         tag += "_coarse"
+    tag += TAG
     _write_csv(out / f"liquid_schemes_violent{tag}.csv",
                ["scene", "scheme", "dx_m", "duration_s", "t_end_s", "survived", "max_density_error",
                 "max_mach", "mach_watch", "c0_m_s", "cpu_s", "outcome"], rows)
