@@ -125,19 +125,19 @@ def test_main_job_scene_runs_its_10_s(fmu_dir):
     """The README's main job (paper-c-30N-100kg-dsph: the paper's settings plus delta-SPH
     0.1, Gauss-Seidel, H = 5 ms) at dx = 32 mm instead of 12 mm: the whole 10 s, split by
     the tank-wall limit into ceil(omega_w H / 0.25) substeps, and the part that sloshing
-    adds to the tank's velocity follows the linear mechanical model. Without the limit or
-    without delta-SPH the run stops on the density check (measured at this dx: 2.7 s and
-    8.0 s).
+    adds to the tank's velocity follows the linear mechanical model. (At the earlier
+    automatic c0 of 13.7 m/s, without the limit or without delta-SPH, the run stopped on
+    the density check at 2.7 s and 8.0 s.)
 
-    Regression guard: measured correlation 0.983 and largest difference 19.6 % of the
-    amplitude with 6 layers of particles (amplitude -3.4 %). The difference is mostly the
-    SPH liquid's own: the monolithic solver at this dx differs from the linear model alike
-    (16-20 % over 10 s with the 1000 kg tank, test_monolithic), while Gauss-Seidel's first
-    order error at H = 5 ms is a few per mille of the velocity (test_explicit_masters_*).
-    Over the four 2.5 s windows it is 9.0, 18.0, 19.6 and 18.3 %: settled, not drifting.
-    Bounds 0.97 and 25 %: the difference may grow by a quarter, what a further SPH
-    frequency error of ~2 % would add (the forced response moves by 2.5 % per 1 % of
-    omega_1), before the test fails."""
+    Regression guard: measured correlation 0.980 and largest difference 21.5 % of the
+    amplitude with 6 layers of particles (amplitude -5.0 %), at the moving tank's
+    automatic c0 (44.3 m/s). The difference is mostly the SPH liquid's own: the monolithic
+    solver at this dx differs from the linear model alike (test_monolithic), while
+    Gauss-Seidel's first order error at H = 5 ms is a few per mille of the velocity
+    (test_explicit_masters_*). Over the four 2.5 s windows it is 7.6, 16.4, 19.9 and
+    21.5 %: settling, not running away. Bounds 0.97 and 25 %: the difference may grow by a
+    sixth, what a further SPH frequency error of ~1.5 % would add (the forced response
+    moves by 2.5 % per 1 % of omega_1), before the test fails."""
     from slosh_fmu.simulation.monolithic import MonolithicSolver
     from slosh_fmu.theory.references import coupled_references
 
