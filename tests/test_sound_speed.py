@@ -129,3 +129,16 @@ def test_density_check_names_the_sound_speed_needed():
     # c0 sqrt(0.25 / (0.2 / 4)) = 13.72 * 2.236 = 30.7 -> 31 m/s
     assert "max |rho/rho0 - 1|" in msg and "sph.sound_speed" in msg
     assert "c0 >= 31 m/s" in msg and "c0 = 13.7 m/s" in msg
+
+
+def test_the_watch_does_not_prescribe_a_sound_speed_for_a_supersonic_blow_up():
+    # a state faster than its own sound speed is no liquid any more (a blow-up): the advice
+    # says so instead of naming a c0 (10 x a blown-up speed would be absurd)
+    tank, liquid = Tank(0.96, 0.5), Liquid(0.06)
+    solver = SPHSolver(sph_config(tank, liquid, SPHSettings(dx=0.03)))
+    c0 = solver.cfg.c0
+    solver.watch_sound_speed(2.0 * c0, 0.01)
+    assert "blown up" in solver.sound_speed_warning and "c0 >=" not in solver.sound_speed_warning
+    fresh = SPHSolver(sph_config(tank, liquid, SPHSettings(dx=0.03)))
+    fresh.watch_sound_speed(0.2 * c0, 0.01)
+    assert f"c0 >= {math.ceil(2.0 * c0):.0f} m/s" in fresh.sound_speed_warning

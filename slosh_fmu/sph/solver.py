@@ -854,7 +854,13 @@ class SPHSolver:
                                   c.density_error_limit)
 
     def sound_speed_advice(self) -> str:
-        """The watch's advice: the c0 needed, the one used, and the parameter to set."""
+        """The watch's advice: the c0 needed, the one used, and the parameter to set; for a
+        flow faster than its sound speed (Mach > 1: no liquid state any more, a blow-up
+        from an absurd input or too long a step) no sound speed would help, and it says so."""
+        if self.max_speed_seen > self.cfg.c0:
+            return ("the flow is faster than its sound speed, so the state has blown up (an "
+                    "absurd input or too long a step) and no sound speed would hold it: check "
+                    "the inputs and the time step")
         need = max(self.needed_sound_speed(), self.cfg.c0)
         return (f"the liquid needs a sound speed c0 >= {math.ceil(need):.0f} m/s (this run "
                 f"has c0 = {self.cfg.c0:.3g} m/s): set sph.sound_speed (the FMU parameter "
