@@ -1,4 +1,4 @@
-"""The schemes of slosh_fmu/schemes.py (docs/liquid.md): their names, the new pair terms
+"""The schemes of slosh_fmu/sph/schemes.py (docs/liquid.md): their names, the new pair terms
 against the gather loop (an independent code path, every pair from both sides), their
 conservation laws, the renormalised gradient's exactness, the two hydrostatic fixes, the
 shifting's free-surface treatment, the lagged gradient on the multi-step path, and coarse
