@@ -24,11 +24,12 @@ from slosh_fmu.sph.pair_loop import (
     _frame,
     _ghost_params,
     _scatter_scheme,
+    scheme_gradients,
     scheme_slots,
     slot_gradients,
     slots_in_cell_order,
 )
-from slosh_fmu.sph.renormal import NACC, _shift_weight, ghost_gradients, renorm_finish
+from slosh_fmu.sph.renormal import NACC, _shift_weight, renorm_finish
 from slosh_fmu.sph.serial import serial_copy
 from slosh_fmu.sph.wall_field import add_wall_field
 
@@ -86,23 +87,22 @@ def _renorm_pass(xs, ys, rhod, vol, ghost, start, pp):
 @nb.njit(cache=True)
 def _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
                       field, grad_prev=None):
-    """:func:`slosh_fmu.sph.pair_loop.scheme_gradients` with the gather loop's sums."""
-    rhod, pd, hb = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
-    nt = xs.shape[0]
-    if not (pp[7] > 0.0 and pp[15] == 1):
-        return rhod, pd, np.zeros((1, 2))
-    grd = np.zeros((nt, 2))
-    if grad_prev is None:
-        acc = _renorm_pass(xs, ys, rhod, vol, ghost, start, pp)
-        renorm_finish(acc, ghost, False, grd, np.zeros((1, 2)))
-    else:
-        for k in range(nt):
-            o = order[k]
-            if o < n:
-                grd[k, 0] = grad_prev[o, 0]
-                grd[k, 1] = grad_prev[o, 1]
-    ghost_gradients(order, n, grd, gparent, gcode, hb[:, 0], hb[:, 1], grd)
-    return rhod, pd, grd
+    """:func:`slosh_fmu.sph.pair_loop.scheme_gradients` with the gather loop's sums: without
+    ``grad_prev`` the renormalised gradient at this state comes from :func:`renorm_gather`
+    and is handed to the package's function as the gradient to use."""
+    if grad_prev is None and pp[7] > 0.0 and pp[15] == 1:
+        rhod = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)[0]
+        grd = np.zeros((xs.shape[0], 2))
+        renorm_finish(_renorm_pass(xs, ys, rhod, vol, ghost, start, pp), ghost, False, grd,
+                      np.zeros((1, 2)))
+        grad_now = np.zeros((n, 2))
+        for k in range(xs.shape[0]):
+            if order[k] < n:
+                grad_now[order[k], :] = grd[k, :]
+        return scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode,
+                                start, pp, field, np.zeros(1, np.int64), False, grad_now)
+    return scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start,
+                            pp, field, np.zeros(1, np.int64), False, grad_prev)
 
 
 def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
