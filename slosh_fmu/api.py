@@ -59,7 +59,7 @@ def simulate(scene, *, duration: float | None = None, dx: float | None = None,
                                 snapshot_times=snapshot_times)
 
 
-def cosimulate(scene, *, master: str = "gauss-seidel", step: float = 0.005,
+def cosimulate(scene, *, master: str = "iqn-ils", step: float = 0.005,
                fidelity: str = "sph", duration: float | None = None, dx: float | None = None,
                extrapolation: str = "constant", wall_limit: bool = True,
                fmu_dir="dist", out_csv=None, progress: bool = False,
@@ -67,7 +67,8 @@ def cosimulate(scene, *, master: str = "gauss-seidel", step: float = 0.005,
     """Co-simulate a coupled scene: the slosh FMU and the rigid-tank FMU under ``master``.
 
     ``master``: one of ``jacobi``, ``gauss-seidel``, ``iterative``, ``aitken``,
-    ``iqn-ils``; ``step``: the communication step H (s); ``fidelity``: the slosh FMU's
+    ``iqn-ils`` (the default: it takes a light tank's tank-wall mode implicitly, where the
+    explicit ones can feed it, theory.md §8.4); ``step``: the communication step H (s); ``fidelity``: the slosh FMU's
     liquid model (``sph``, ``linear``, ``frozen``, ``auto``); ``extrapolation`` of the
     explicit masters' exchanged load (``constant``, ``linear``); ``wall_limit``: split H
     into the substeps a light tank's tank-wall mode needs; ``fmu_dir``: where the FMUs are

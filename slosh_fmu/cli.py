@@ -38,7 +38,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     c = sub.add_parser("cosim", help="co-simulate a coupled scene: the two FMUs under a master algorithm")
     c.add_argument("scene")
-    c.add_argument("--master", default="gauss-seidel", choices=MASTERS, help="the master algorithm")
+    c.add_argument("--master", default="iqn-ils", choices=MASTERS,
+                   help="the master algorithm (default iqn-ils: holds light tanks too)")
     c.add_argument("--step", type=float, default=0.005, help="communication step H (s)")
     c.add_argument("--extrapolation", default="constant", choices=("constant", "linear"),
                    help="the explicit masters' exchanged load: held or extrapolated to mid-step")

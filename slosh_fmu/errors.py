@@ -30,6 +30,11 @@ class SoundSpeedWarning(UserWarning):
     allows (theory.md eq. (79)); the message names the c0 it needs and the parameter."""
 
 
+class CouplingWarning(UserWarning):
+    """A co-simulation runs but its coupling misbehaves (the masters' ringing watch,
+    :mod:`slosh_fmu.cosim.watch`); the message says what to change."""
+
+
 class CouplingError(SloshError, RuntimeError):
     """A co-simulation could not continue (an FMU refused a step even with a smaller H)."""
 

@@ -93,7 +93,7 @@ def test_cosimulate_the_frozen_liquid_through_the_fmus(fmu_dir, tmp_path):
                              out_csv=out)
     assert r.success and r.message == "completed"
     assert r.table.dtype.names == ROW
-    assert r.extra == {"master": "iqn-ils", "step": 0.01}
+    assert r.extra == {"master": "iqn-ils", "step": 0.01, "warnings": []}
     np.testing.assert_allclose(r.time, 0.01 * np.arange(101), rtol=0, atol=1e-12)
     scene = slosh_fmu.load_scene("paper-c-30N-1000kg")
     v_ref = coupled_references(scene, r.time, 184.32)["vx_rigid"]

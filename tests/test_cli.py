@@ -61,7 +61,7 @@ def test_list_prints_every_shipped_scene_with_its_description(capsys):
 def test_cosim_main_job_writes_csv_and_plots_and_keeps_momentum(fmu_dir, tmp_path, capsys):
     # The README's main job at a coarse dx (20 x 4 particles) over 0.2 s.
     out = tmp_path / "cosim"
-    rc = main(["cosim", "paper-c-30N-100kg-dsph", "--master", "gauss-seidel", "--step", "0.005",
+    rc = main(["cosim", "paper-c-30N-100kg", "--master", "iqn-ils", "--step", "0.005",
                "--out", str(out), "--dx", "0.048", "--duration", "0.2", "--fmu-dir", str(fmu_dir),
                "--no-progress"])
     assert rc == 0
@@ -72,25 +72,27 @@ def test_cosim_main_job_writes_csv_and_plots_and_keeps_momentum(fmu_dir, tmp_pat
     T = read_csv(out / "timeseries.csv")
     np.testing.assert_allclose(T["time"], 0.005 * np.arange(41), rtol=0, atol=1e-12)
     # The tank-wall limit splits H into equal substeps h (module docstring of masters),
-    # one explicit sweep each, none discarded.
-    assert np.all(T["iterations"][1:] == T["substeps"][1:]) and np.all(T["halvings"] == 0)
+    # each converged by IQN-ILS (at least one sweep, the residual within tol), none discarded.
+    assert np.all(T["iterations"][1:] >= T["substeps"][1:]) and np.all(T["halvings"] == 0)
+    tol = 1e-6   # the master's default
+    assert T["residual"].max() <= tol
     subs = set(T["substeps"][1:])
     assert len(subs) == 1
     h = 0.005 / subs.pop()
     # Momentum: nothing but the push acts along x, so m v + p_liquid = int F0 sin(pi t) dt,
-    # up to two terms that follow from the schemes: (1) Gauss-Seidel gives the tank each
-    # substep the liquid's mean load of the substep before, while the liquid's momentum
-    # changes by its own: the sum telescopes to h (F_mean(0) - F_mean(t)); (2) the rigid
-    # FMU integrates the push by the trapezoidal rule on h, which misses the integral by
-    # (h^2 / 12) F0 pi (cos(pi t) - 1) (Euler-Maclaurin). What is left is the CSV's 10
-    # digits (5e-11 of each term, measured 5e-10 N s in all): 1e-8 of the impulse.
+    # up to what follows from the schemes: (1) each substep the tank takes the converged
+    # iterate F~ while the liquid's momentum changes by its own mean load F, and the two
+    # differ by the interface residual, |F - F~| <= tol (1 + |F~|) (theory.md §8), so the
+    # sum is within t tol (1 + max |F|); (2) the rigid FMU integrates the push by the
+    # trapezoidal rule on h, which misses the integral by (h^2 / 12) F0 pi (cos(pi t) - 1)
+    # (Euler-Maclaurin). Measured 1.7e-5 N s; the bound is 3.7e-4 N s (the load's norm
+    # holds the liquid's weight, Fy = 1.8 kN).
     F0, m, t = 30.0, 100.0, T["time"]
     impulse = F0 * (1 - np.cos(np.pi * t)) / np.pi
-    lag = h * (T["slosh_Fx_mean"][0] - T["slosh_Fx_mean"])
     quadrature = h**2 / 12 * F0 * np.pi * (np.cos(np.pi * t) - 1)
-    balance = m * T["vx"] + T["liquid_px"] - impulse - lag - quadrature
-    assert np.max(np.abs(balance)) < 1e-8 * np.max(impulse)
-    assert np.max(np.abs(lag)) > 1e3 * np.max(np.abs(balance))   # the lag term is real
+    balance = m * T["vx"] + T["liquid_px"] - impulse - quadrature
+    force = np.sqrt(T["slosh_Fx_mean"]**2 + T["slosh_Fy_mean"]**2 + T["slosh_Mz_mean"]**2)
+    assert np.max(np.abs(balance)) < t[-1] * tol * (1.0 + force.max())
     # the reference columns: the fully filled tank's closed form
     np.testing.assert_allclose(T["vx_rigid"], F0 * (1 - np.cos(np.pi * t)) / (np.pi * (m + 184.32)),
                                rtol=2e-3, atol=1e-12)   # (the SPH liquid's mass, 0.1 % heavier)

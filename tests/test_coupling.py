@@ -5,6 +5,7 @@ explicit schemes to be in their asymptotic range, so their order shows.
 """
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ import pytest
 from shared_fmus import shared_fmu_dir  # noqa: F401  (the fixture fmu_dir)
 
 from slosh_fmu.cosim.run import cosimulate
-from slosh_fmu.errors import ParameterError
+from slosh_fmu.errors import CouplingWarning, ParameterError
 from slosh_fmu.scene.loader import load_scene
 from slosh_fmu.studies.compare import common_times, compare
 
@@ -121,35 +122,35 @@ def test_tank_wall_limit_keeps_iqn_ils_right_for_a_light_tank(fmu_dir):
     assert np.max(np.abs(gs.table["vx"] - v_lin)) > 1.0 * scale
 
 
-def test_main_job_scene_runs_its_10_s(fmu_dir):
-    """The README's main job (paper-c-30N-100kg-dsph: the paper's settings plus delta-SPH
-    0.1, Gauss-Seidel, H = 5 ms) at dx = 32 mm instead of 12 mm: the whole 10 s, split by
-    the tank-wall limit into ceil(omega_w H / 0.25) substeps, and the part that sloshing
-    adds to the tank's velocity follows the linear mechanical model. (At the earlier
-    automatic c0 of 13.7 m/s, without the limit or without delta-SPH, the run stopped on
-    the density check at 2.7 s and 8.0 s.)
+def test_main_job_scene_co_simulates_as_the_monolithic_solver(fmu_dir):
+    """The README's main job (paper-c-30N-100kg with the default liquid, IQN-ILS, H = 5 ms)
+    at dx = 48 mm instead of 12 mm, its first 2.5 s (the peak push and the first sloshing
+    periods; the whole 10 s at 12 mm is the benchmark's), split by the tank-wall limit into
+    ceil(omega_w H / 0.25) substeps, with the ringing watch quiet, and the tank's velocity
+    that of the monolithic solver at the same dx (an independent code path: one process,
+    liquid and tank in the same half steps). Bound: each substep the tank takes the
+    converged load F~ while the liquid's momentum changes by its own F, within the residual
+    tol (1 + |F|) (theory.md §8), so the velocities part by at most t tol (1 + max |F|) / m
+    (4.6e-5 m/s over 2.5 s, the load's norm holding the liquid's weight; measured 1.3e-6
+    m/s over the whole 10 s). (Gauss-Seidel feeds
+    this light tank's tank-wall mode with the default liquid: tests/test_ringing.py.) The
+    liquid's own accuracy against linear theory is test_monolithic's and test_paper_cases'."""
+    from slosh_fmu.simulation.monolithic import MonolithicSolver, simulate_coupled
 
-    Regression guard: measured correlation 0.980 and largest difference 21.5 % of the
-    amplitude with 6 layers of particles (amplitude -5.0 %), at the moving tank's
-    automatic c0 (44.3 m/s). The difference is mostly the SPH liquid's own: the monolithic
-    solver at this dx differs from the linear model alike (test_monolithic), while
-    Gauss-Seidel's first order error at H = 5 ms is a few per mille of the velocity
-    (test_explicit_masters_*). Over the four 2.5 s windows it is 7.6, 16.4, 19.9 and
-    21.5 %: settling, not running away. Bounds 0.97 and 25 %: the difference may grow by a
-    sixth, what a further SPH frequency error of ~1.5 % would add (the forced response
-    moves by 2.5 % per 1 % of omega_1), before the test fails."""
-    from slosh_fmu.simulation.monolithic import MonolithicSolver
-    from slosh_fmu.theory.references import coupled_references
-
-    scene = load_scene("paper-c-30N-100kg-dsph").replace(sph={"dx": 0.032})
-    r = cosimulate(scene, master="gauss-seidel", step=0.005, fmu_dir=fmu_dir)
+    scene = load_scene("paper-c-30N-100kg").replace(sph={"dx": 0.048})
+    duration = 2.5
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CouplingWarning)
+        r = cosimulate(scene, master="iqn-ils", step=0.005, duration=duration, fmu_dir=fmu_dir)
     assert r.success, r.message
     T = r.table
     omega_w = MonolithicSolver.from_scene(scene).tank_wall_omega
-    assert T["time"][-1] == pytest.approx(10.0)
+    assert T["time"][-1] == pytest.approx(duration)
     assert T["substeps"].max() == math.ceil(0.005 * omega_w / 0.25 - 1e-9)
-    m_liq = scene.liquid.rho * scene.tank.length * scene.liquid.fill_depth
-    refs = coupled_references(scene, T["time"], m_liq)
-    dv, dv_lin = T["vx"] - refs["vx_rigid"], refs["vx_linear"] - refs["vx_rigid"]
-    assert np.corrcoef(dv, dv_lin)[0, 1] > 0.97
-    assert np.max(np.abs(dv - dv_lin)) < 0.25 * np.max(np.abs(dv_lin))
+    tol = 1e-6   # the master's default
+    assert T["residual"].max() <= tol
+    mono = simulate_coupled(scene, duration=duration).table
+    ia, ib = common_times(mono["time"], T["time"])
+    force = np.sqrt(T["slosh_Fx_mean"]**2 + T["slosh_Fy_mean"]**2 + T["slosh_Mz_mean"]**2)
+    bound = duration * tol * (1.0 + force.max()) / scene.body.mass
+    assert np.max(np.abs(T["vx"][ib] - mono["vx"][ia])) < bound

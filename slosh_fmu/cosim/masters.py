@@ -37,15 +37,24 @@ from __future__ import annotations
 
 import math
 import time as _time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from tqdm import tqdm
 
-from ..errors import ComponentCallError, CouplingError, SloshError, check_choice, check_positive
+from ..errors import (
+    ComponentCallError,
+    CouplingError,
+    CouplingWarning,
+    SloshError,
+    check_choice,
+    check_positive,
+)
 from ..fmi.variables import KINEMATICS, LOADS, MEAN_LOADS, STIFFNESS
 from ..timeseries import CsvRows, Result, rows_to_table
 from .handle import FMUHandle
+from .watch import RingingWatch
 
 MASTERS = ("jacobi", "gauss-seidel", "iterative", "aitken", "iqn-ils")
 EXTRAPOLATIONS = ("constant", "linear")
@@ -108,6 +117,8 @@ class Master:
         self.iqn_v: list[np.ndarray] = []
         self.iqn_w: list[np.ndarray] = []
         self._k_prev = None  # the tank's kinematics one step back (linear extrapolation)
+        #: the ringing watch on the tank's accelerations (slosh_fmu.cosim.watch)
+        self.watch = RingingWatch(master, step)
         #: the tank-wall limit (module docstring), when both FMUs have its variables
         self.wall_limit = bool(wall_limit) and all(n in slosh.variables for n in STIFFNESS) \
             and all(n in rigid.variables for n in STIFFNESS + ("max_communication_step",))
@@ -265,6 +276,9 @@ class Master:
                 self._k_prev = k_out
                 k_out, f_out = self._exchange_start()
                 self.iface.push(f_out)
+                news = self.watch.push(t + self.H, k_out[6:9])
+                if news:
+                    warnings.warn(news, CouplingWarning, stacklevel=2)
                 self._record(rows, writer, self._row(t0 + (n + 1) * self.H, its, res, halvings,
                                                      subs))
                 if bar is not None:
@@ -281,7 +295,8 @@ class Master:
             if writer is not None:
                 writer.close()
         return CosimResult(rows_to_table(rows, ROW), success, message, _time.perf_counter() - wall0,
-                           extra={"master": self.master, "step": self.H})
+                           extra={"master": self.master, "step": self.H,
+                                  "warnings": [self.watch.warning] if self.watch.warning else []})
 
     @staticmethod
     def _record(rows, writer, row) -> None:

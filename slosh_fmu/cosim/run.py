@@ -73,7 +73,7 @@ def ensure_fmus(fmu_dir="dist", names=FMU_NAMES) -> tuple[Path, ...]:
 
 
 def cosimulate_fmus(slosh_fmu, slosh_parameters: dict, rigid_fmu, rigid_parameters: dict, *,
-                    duration: float, master="gauss-seidel", step=0.005, extrapolation="constant",
+                    duration: float, master="iqn-ils", step=0.005, extrapolation="constant",
                     force="mean", tol=1e-6, max_iter=30, progress=False, out_csv=None,
                     max_halvings=3, wall_limit=True, rigid_instance="rigid") -> CosimResult:
     """Run SloshTank.fmu (``slosh_fmu``, a path) with ``slosh_parameters`` on the FMU
@@ -95,7 +95,7 @@ def cosimulate_fmus(slosh_fmu, slosh_parameters: dict, rigid_fmu, rigid_paramete
         rigid.close()
 
 
-def cosimulate(scene, *, master="gauss-seidel", step=0.005, duration=None, fmu_dir="dist",
+def cosimulate(scene, *, master="iqn-ils", step=0.005, duration=None, fmu_dir="dist",
                extrapolation="constant", force="mean", tol=1e-6, max_iter=30,
                progress=False, out_csv=None, max_halvings=3, slosh_parameters=None,
                wall_limit=True) -> CosimResult:
