@@ -10,10 +10,13 @@ resolution of each is printed in the table):
 - communication step H = 1e-4, 1e-3, 0.01, 0.05 s (case C, 30 N, 100 kg/m);
 - violent sloshing: case B's tank (L = 0.96 m, d = 0.192 m) with the lid lowered to 0.5 m,
   pushed at 1.038 omega_1 with the force that moves the frozen system by D = 0.05 m; and a
-  70 % fill pushed at its omega_1 (D = 0.02 m); both with the scene's inviscid paper
-  settings and again with Monaghan AV 0.05, delta-SPH 0.1, c0 = 25 m/s;
+  70 % fill pushed at its omega_1 (D = 0.02 m); lid impacts: the same with the lid at 0.3 m
+  and the 70 % fill pushed to D = 0.05 m;
 - fill depth 5 %, 25 %, 50 %, 95 % of the tank height (case C, 30 N, 100 kg/m);
-- the pendulum scene released from 80 degrees (clean preset, c0 = 30 m/s).
+- the pendulum scene released from 80 degrees.
+
+Every condition runs the default liquid with its automatic sound speed: only the particle
+spacing is set per condition (coarse, for the run time).
 
 The masters run with the tank-wall limit on H (``slosh_fmu.cosim.masters``, default; theory.md
 eq. (77)); ``--no-wall-limit`` reproduces the matrix without it; ``--wall-pressure field``
@@ -85,23 +88,16 @@ def conditions() -> list[dict]:
         out.append(dict(group="fill", label=f"fill {fill * 100:g} %", scene="paper-c-30N-100kg",
                         liquid={"fill_depth": fill}, sph={"dx": dx}, H=H_DEFAULT, duration=0.5))
     phi0 = math.radians(80.0)
-    # the scene's paper settings (inviscid, c0 = 10 sqrt(g d) = 12 m/s) blow up the density
-    # at 0.33-0.39 s of the 80 degree release (measured): clean preset and c0 = 30 m/s
-    out.append(dict(group="pitch", label="pendulum from 80 deg (clean, c0 30 m/s)",
-                    scene="pendulum", sph={"dx": 0.02, "preset": "clean", "sound_speed": 30.0},
+    out.append(dict(group="pitch", label="pendulum from 80 deg", scene="pendulum",
+                    sph={"dx": 0.02},
                     body={"phi0": phi0, "x0": math.sin(phi0), "y0": 1.0 - math.cos(phi0),
                           "omega0": 0.0, "vx0": 0.0}, H=H_DEFAULT, duration=1.0))
-    # the violent cases again with the settings a breaking wave needs (paper case C at
-    # 500 N: Monaghan AV 0.05, delta-SPH 0.1, c0 = 25 m/s); the paper's inviscid settings
-    # above blow up the density at the lid impact whatever the scheme
-    clean = {"dx": 0.048, "artificial_viscosity": 0.05, "delta_sph": 0.1, "sound_speed": 25.0}
-    for c in [c for c in out if c["group"] == "violent"]:
-        out.append(dict(c, group="violent (AV+delta-SPH)", sph=clean))
-    # lid impact: the same with the lid lowered to 0.3 m (case B's crest reached 0.39 m
-    # above the floor under the 0.5 m lid) and the 70 % fill pushed to D = 0.05 m
-    out.append(dict(out[-2], group="lid impact (AV+delta-SPH)",
-                    label="case B, lid 0.3 m, D = 0.05 m at 1.038 w1", tank={"height": 0.3}))
-    out.append(dict(out[-2], group="lid impact (AV+delta-SPH)", label="70 % fill, D = 0.05 m at w1",
+    # lid impact: the violent cases with the lid lowered to 0.3 m (case B's crest reached
+    # 0.39 m above the floor under the 0.5 m lid) and the 70 % fill pushed to D = 0.05 m
+    case_b, fill_70 = [c for c in out if c["group"] == "violent"]
+    out.append(dict(case_b, group="lid impact", label="case B, lid 0.3 m, D = 0.05 m at 1.038 w1",
+                    tank={"height": 0.3}))
+    out.append(dict(fill_70, group="lid impact", label="70 % fill, D = 0.05 m at w1",
                     body={"push_amplitude": (100.0 + 672.0) * w_70**2 * 0.05, "push_omega": w_70}))
     for i, c in enumerate(out):
         c["condition_id"] = i

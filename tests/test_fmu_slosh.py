@@ -395,14 +395,14 @@ def test_retry_with_smaller_steps_recovers():
     setup = slosh_setup(values)
     model = SPHSloshModel(setup, Kinematics())
     failures = iter([True])
-    check = model.solver.check_health
+    advance = model.solver.advance_compiled   # the inviscid step's compiled path
 
-    def flaky():
+    def flaky(*args, **kwargs):
         if next(failures, False):
             raise SimulationDiverged(model.solver.time, "test", 1.0)
-        check()
+        return advance(*args, **kwargs)
 
-    model.solver.check_health = flaky
+    model.solver.advance_compiled = flaky
     outcome = model.advance(0.0, H, Kinematics(ax=0.1))
     assert outcome.ok and outcome.retries == 1 and outcome.steps > 0
     assert model.solver.cfg is setup.config           # the halved step does not stick

@@ -10,6 +10,7 @@ import numpy as np
 from ..component import STEP_FAILURES, StepOutcome
 from ..errors import SimulationDiverged
 from ..mechanics.frame import to_inertial
+from ..mechanics.motion import held_spec
 from ..sph.solver import SPHSolver, step_towards
 from ..sph.surface import SurfaceProbes
 from .contract import SloshSetup, held
@@ -22,7 +23,9 @@ class SPHSloshModel:
     absolute velocity (:meth:`_match_frame`), then takes as many SPH steps as
     ``stable_dt`` allows, the last one shortened to end exactly at t + H (two even steps
     instead of a long one and a sliver, as the core's ``advance_to``), with the tank's
-    kinematics advanced from ``kin`` by :func:`held`. The step-averaged load is the
+    kinematics advanced from ``kin`` by :func:`held`; inviscid, the whole step is one
+    call of the solver's compiled multi-step path (:meth:`SPHSolver.advance_compiled`, the
+    same steps and impulse to round-off), otherwise a Python loop. The step-averaged load is the
     impulse of the slosh load (trapezoidal over the substeps, as the leapfrog kicks apply
     it; see :meth:`_substep_load`) plus the wall guard's impulse, divided by H: it equals
     the liquid's momentum change over the step (minus gravity's impulse) to round-off.
@@ -118,6 +121,12 @@ class SPHSloshModel:
         s.time = t
         t_end = t + H
         f0 = self._load
+        if s.cfg.viscosity == 0.0:
+            # the compiled multi-step path: the same steps and impulse as the loop below
+            out = s.advance_compiled(t_end, held_spec(kin, t), lambda tk: held(kin, tk - t), f0)
+            if out is not None:
+                steps, (jx, jy, jm) = out
+                return self._finish(t_end, H, steps, jx, jy, jm)
         jx = jy = jm = 0.0
         steps = 0
         while s.time < t_end - 1e-12:
@@ -136,6 +145,12 @@ class SPHSloshModel:
             jm += 0.5 * dt * (f0[2] + f1[2]) - s.info.guard_jm
             f0 = f1
             steps += 1
+        return self._finish(t_end, H, steps, jx, jy, jm)
+
+    def _finish(self, t_end: float, H: float, steps: int, jx: float, jy: float,
+                jm: float) -> int:
+        """The step's end: the load at t + H and the step-averaged load from the impulse."""
+        s = self.solver
         s.time = t_end
         if steps:
             self._load = self._slosh_load()

@@ -64,6 +64,10 @@ def to_inertial(phi: float, vx: float, vy: float) -> tuple[float, float]:
     return c * vx - s * vy, s * vx + c * vy
 
 
+#: :func:`to_inertial` compiled (the same arithmetic) for the solver's multi-step loop
+to_inertial_jit = nb.njit(cache=True)(to_inertial)
+
+
 def frame_terms(kin: Kinematics, gravity: float) -> tuple[float, float, float, float, float, float]:
     """The frame's scalars in body components: (g'x, g'y, a'_Cx, a'_Cy, omega, alpha).
 

@@ -74,8 +74,9 @@ def _ramp_integral(t: float, ramp_time: float) -> tuple[float, float]:
     return i1, i2
 
 
-#: integer kinds of :func:`motion_kinematics` (see each class's ``jit_spec``)
-REST, SWAY_COSINE, SWAY_SINE, RAMPED_ACCELERATION, RAMPED_PITCH, RAMPED_SPIN = range(6)
+#: integer kinds of :func:`motion_kinematics` (see each class's ``jit_spec``; HELD: the
+#: kinematics of a co-simulation step, :func:`held_spec`)
+REST, SWAY_COSINE, SWAY_SINE, RAMPED_ACCELERATION, RAMPED_PITCH, RAMPED_SPIN, HELD = range(7)
 
 
 @nb.njit(cache=True)
@@ -108,7 +109,20 @@ def motion_kinematics(kind, p, t):
         s, ds, _ = smooth_ramp(t, p[1])
         i1, _ = _ramp_integral(t, p[1])
         return (z, z, r * i1, z, z, r * s, z, z, r * ds)
+    if kind == HELD:  # the kinematics p[1:] at t = p[0], accelerations held (theory.md eq. (69))
+        s = t - p[0]
+        h = 0.5 * s * s
+        return (p[1] + p[4] * s + p[7] * h, p[2] + p[5] * s + p[8] * h,
+                p[3] + p[6] * s + p[9] * h, p[4] + p[7] * s, p[5] + p[8] * s,
+                p[6] + p[9] * s, p[7], p[8], p[9])
     return (z, z, z, z, z, z, z, z, z)
+
+
+def held_spec(kin, t0: float) -> tuple[int, tuple]:
+    """The (kind, parameters) of :func:`motion_kinematics` for the kinematics ``kin`` at
+    ``t0`` with its accelerations held: at t the same numbers, in the same operations, as
+    :func:`slosh_fmu.liquid.contract.held` (kin, t - t0)."""
+    return HELD, (float(t0),) + tuple(float(v) for v in kin)
 
 
 class _JitMotion:

@@ -40,6 +40,7 @@ from ..mechanics.frame import (
     to_body,
     to_body_jit,
     to_inertial,
+    to_inertial_jit,
 )
 from ..mechanics.motion import motion_kinematics
 from .config import SPHConfig
@@ -311,7 +312,7 @@ def _make_advance_kernel(linked_digest: str):
     def _advance_kernel(x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, t_target,
                         step_count, resort, mkind, mpar, pp, parallel, length, height, noslip,
                         cmx, cmy, margin, xsph, gravity, dt_fixed, cfl, h, c0, force_factor,
-                        mu, rho0, rho_limit, dt_floor, shift):
+                        mu, rho0, rho_limit, dt_floor, shift, load0):
         """The multi-step path of :meth:`SPHSolver.advance_prescribed`: whole steps under
         the built-in motion ``(mkind, mpar)`` (:func:`~slosh_fmu.mechanics.motion.motion_kinematics`)
         until ``t_target`` or a failed health check, in one compiled loop. Each step is the
@@ -323,8 +324,12 @@ def _make_advance_kernel(linked_digest: str):
 
         Returns the arrays (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy), time, step
         count, steps taken, guard reflections summed, the last step's (dt, n_ghost,
-        n_guard, jx, jy, jm), whether the last step passed the health checks, and the
-        largest density error and |v|^2 after any step (the Mach watch). The
+        n_guard, jx, jy, jm), whether the last step passed the health checks, the
+        largest density error and |v|^2 after any step (the Mach watch), and the slosh
+        load's impulse over the steps (inertial components): the trapezoidal rule on the
+        ghosts' load at each step's end, starting from ``load0`` (the load at the first
+        step's start), less the wall guard's impulse (as
+        :meth:`slosh_fmu.liquid.sph_model.SPHSloshModel` sums it step by step). The
         scheme's apparent gravity takes the frame's transport acceleration of the step
         before (as :meth:`SPHSolver.kick_drift` does), starting from ``pp``'s."""
         key = linked_digest  # noqa: F841  (the closure cell in the cache key)
@@ -349,6 +354,12 @@ def _make_advance_kernel(linked_digest: str):
         lal = pp[23]
         err_seen = 0.0
         v2_seen = 0.0
+        f0x = load0[0]
+        f0y = load0[1]
+        f0m = load0[2]
+        ix = 0.0
+        iy = 0.0
+        im = 0.0
         while time < t_target - 1e-12:
             remaining = t_target - time
             dt = _step_towards_jit(dt_next, remaining)
@@ -391,6 +402,17 @@ def _make_advance_kernel(linked_digest: str):
             relative_acceleration_from_rates(x, y, cmx, cmy, vxp, vyp, rates, gxb, gyb, acx, acy,
                                              kom, kal, ax, ay)
             vx, vy, rho = _second_kick(vxh, vyh, rhoh, ax, ay, rates, dt)
+            # the slosh load at t + dt from the ghosts, F_L = -A F'_C (theory.md eq. (33))
+            wfx, wfy, wmz = _wall_sums(x, y, rates, cmx, cmy)
+            f1x, f1y = to_inertial_jit(kphi, -wfx, -wfy)
+            f1m = -wmz
+            gjx, gjy = to_inertial_jit(kphi, jx, jy)
+            ix += 0.5 * dt * (f0x + f1x) - gjx
+            iy += 0.5 * dt * (f0y + f1y) - gjy
+            im += 0.5 * dt * (f0m + f1m) - jm
+            f0x = f1x
+            f0y = f1y
+            f0m = f1m
             lacx = acx
             lacy = acy
             lom = kom
@@ -407,7 +429,7 @@ def _make_advance_kernel(linked_digest: str):
                 healthy = False
                 break
         return (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-                dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen)
+                dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen, ix, iy, im)
 
     return _advance_kernel
 
@@ -655,7 +677,19 @@ class SPHSolver:
         :class:`~slosh_fmu.mechanics.motion.Prescribed`)."""
         spec = getattr(motion, "jit_spec", None)
         spec = spec() if spec is not None else None
-        if spec is None or self._wall_table is not None:   # the wall field: step by step
+        if spec is None:
+            return None
+        out = self.advance_compiled(t_target, spec, motion.kinematics)
+        return None if out is None else out[0]
+
+    def advance_compiled(self, t_target: float, spec, kinematics, load0=(0.0, 0.0, 0.0)):
+        """The multi-step path under the compiled kinematics ``spec`` = (kind, parameters)
+        of :func:`~slosh_fmu.mechanics.motion.motion_kinematics` (``kinematics(t)`` the same
+        as a :class:`Kinematics`): returns (steps, impulse), the impulse of the slosh load
+        over the steps (trapezoidal from ``load0``, the load at the start, less the wall
+        guard's; inertial components, per unit width), or None without stepping where the
+        compiled path does not apply (the wall field)."""
+        if self._wall_table is not None:   # the wall field: step by step
             return None
         if self._vh is not None:
             raise RuntimeError("advance_prescribed between kick_drift and complete")
@@ -671,11 +705,11 @@ class SPHSolver:
             self._pair_tuple(self.kin.phi), bool(self.parallel), c.length, c.height, c.noslip,
             c.cm_x, c.cm_y, 1e-6 * c.dx, c.xsph, c.gravity, c.dt, c.cfl, c.h, c.c0,
             c.force_factor, c.viscosity, c.rho0, c.density_error_limit, self.collapse_floor(),
-            self._shift_args())
+            self._shift_args(), tuple(float(f) for f in load0))
         (x, y, vx, vy, rho, m, ax, ay, rates, evx, evy, time, step_count, steps, guard_total,
-         dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen) = out
+         dt, n_ghost, n_g, jx, jy, jm, healthy, err_seen, v2_seen, ix, iy, im) = out
         if steps == 0:
-            return 0
+            return 0, (0.0, 0.0, 0.0)
         s.x, s.y, s.vx, s.vy, s.rho, s.m = x, y, vx, vy, rho, m
         self.ax, self.ay, self.rates = ax, ay, rates
         self._eval_v = (evx, evy)
@@ -684,11 +718,11 @@ class SPHSolver:
         self.total_guard += guard_total
         self.info = StepInfo(dt=dt, n_ghost=n_ghost, n_guard=n_g, guard_jx=jx, guard_jy=jy,
                              guard_jm=jm)
-        self.kin = motion.kinematics(time)
+        self.kin = kinematics(time)
         self.watch_sound_speed(math.sqrt(v2_seen), err_seen)
         if not healthy:
             self.check_health()  # raises with the step-by-step path's message
-        return steps
+        return steps, (ix, iy, im)
 
     # -- loads and diagnostics -------------------------------------------------------------
     def evaluated_velocity(self) -> tuple[np.ndarray, np.ndarray]:
