@@ -84,25 +84,26 @@ def _renorm_pass(xs, ys, rhod, vol, ghost, start, pp):
     return acc
 
 
-@nb.njit(cache=True)
 def _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
                       field, grad_prev=None):
     """:func:`slosh_fmu.sph.pair_loop.scheme_gradients` with the gather loop's sums: without
     ``grad_prev`` the renormalised gradient at this state comes from :func:`renorm_gather`
     and is handed to the package's function as the gradient to use."""
+    one_block = np.zeros(1, np.int64)
     if grad_prev is None and pp[7] > 0.0 and pp[15] == 1:
         rhod = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)[0]
         grd = np.zeros((xs.shape[0], 2))
         renorm_finish(_renorm_pass(xs, ys, rhod, vol, ghost, start, pp), ghost, False, grd,
                       np.zeros((1, 2)))
-        grad_now = np.zeros((n, 2))
-        for k in range(xs.shape[0]):
-            if order[k] < n:
-                grad_now[order[k], :] = grd[k, :]
+        # in input order, laid out as the solver's lagged gradient (two columns of the
+        # rates), so that the package's function runs the build the solver compiles
+        grad_now = np.zeros((n, 9))[:, 7:9]
+        fluid = order < n
+        grad_now[order[fluid], :] = grd[fluid, :]
         return scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode,
-                                start, pp, field, np.zeros(1, np.int64), False, grad_now)
+                                start, pp, field, one_block, False, grad_now)
     return scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start,
-                            pp, field, np.zeros(1, np.int64), False, grad_prev)
+                            pp, field, one_block, False, grad_prev)
 
 
 def _velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, out):
@@ -287,7 +288,6 @@ interactions = nb.njit(cache=True, parallel=True)(_interactions)
 interactions_serial = nb.njit(cache=True)(serial_copy(_interactions))
 
 
-@nb.njit(cache=True)
 def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_table=None,
                     grad_prev=None):
     """The reference path of :func:`evaluate` (the gather loops, every pair visited from
@@ -299,46 +299,36 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
     together; data gathered in cell order; the scheme's renormalisation pass if any; the
     strain-rate pass if mu > 0; the interaction pass (threaded if ``parallel``); rates
-    scattered back.
+    scattered back. Python glue over the compiled passes: numba compiles each pass once
+    (and the threaded ones only if asked for), not the whole path again for every
+    combination of optional arguments.
     """
     mu = pp[5]
     n = x.shape[0]
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
         x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
     nt = n + ng
-    vol = np.empty(nt)
-    for k in range(nt):
-        vol[k] = ms[k] / rhos[k]
+    vol = ms / rhos
     rhod, pd, grd = _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
                                       gcode, start, pp, wall_table is not None, grad_prev)
     eps = np.zeros((nt, 3))
     if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
-        if parallel:
-            velocity_gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
-        else:
-            velocity_gradient_serial(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
+        gradient = velocity_gradient if parallel else velocity_gradient_serial
+        gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
         gslot = slot_gradients(order, n, grad_s, gparent, gcode, noslip)
-        for k in range(nt):
-            gk = gslot[k]
-            eps[k, 0] = gk[0] - gk[3]
-            eps[k, 1] = gk[1] + gk[2]
-            eps[k, 2] = gk[3] - gk[0]
+        eps[:, 0] = gslot[:, 0] - gslot[:, 3]
+        eps[:, 1] = gslot[:, 1] + gslot[:, 2]
+        eps[:, 2] = gslot[:, 3] - gslot[:, 0]
     out_s = np.zeros((nt, 7))
-    xt = (rhod, pd, grd)
-    if parallel:
-        interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s, wall_table is None,
-                     xt)
-    else:
-        interactions_serial(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s,
-                            wall_table is None, xt)
+    pairs = interactions if parallel else interactions_serial
+    pairs(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out_s, wall_table is None,
+          (rhod, pd, grd))
     shift_on = pp[19] > 0.0
     need_acc = (pp[7] > 0.0 and pp[15] == 1) or shift_on
     out = np.zeros((n, 11 if need_acc else 7))
-    for k in range(nt):
-        o = order[k]
-        if o < n:
-            out[o, :7] = out_s[k, :]
+    fluid = order < n
+    out[order[fluid], :7] = out_s[fluid, :]
     if need_acc:
         acc = _renorm_pass(xs, ys, rhod, vol, ghost, start, pp)
         _scatter_scheme(acc, ghost, order, n, shift_on, out)

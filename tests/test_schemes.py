@@ -80,13 +80,15 @@ def test_scheme_pair_terms_equal_the_gather_loop(sph, viscosity, noslip):
     pp = tuple(s.pair_params(0.1))
     table = field_table(s.cfg.kernel_id) if s.cfg.wall_pressure == "field" else None
     ref, ng_ref = evaluate_gather(*args, noslip, pp, False, table)
-    out, ng = forces.evaluate(*args, noslip, pp, False, table)
+    # the optional arguments as the solver passes them (None, the rates' column slice):
+    # numba compiles the solver's builds of evaluate, not more
+    out, ng = forces.evaluate(*args, noslip, pp, False, table, None)
     assert ng == ng_ref and out.shape == ref.shape
     scale = np.max(np.abs(ref), axis=0)
     scale[scale == 0.0] = 1.0
     assert np.max(np.abs(out - ref) / scale) < 1e-12
     if out.shape[1] > 7:  # the lagged gradient: given this state's, the same rates
-        lag, _ = forces.evaluate(*args, noslip, pp, False, table, np.ascontiguousarray(out[:, 7:9]))
+        lag, _ = forces.evaluate(*args, noslip, pp, False, table, out[:, 7:9])
         assert np.max(np.abs(lag - out) / scale) < 1e-12
 
 
@@ -202,8 +204,8 @@ def test_field_ghosts_have_no_diffusive_sink_at_rest():
     pp = s.pair_params(0.0)
     args = (st.x, st.y, st.vx, st.vy, st.rho, st.m, cfg.length, cfg.height, False)
     table = field_table(cfg.kernel_id)
-    on, _ = forces.evaluate(*args, tuple(pp), False, table)
-    off, _ = forces.evaluate(*args, tuple(pp._replace(delta=0.0)), False, table)
+    on, _ = forces.evaluate(*args, tuple(pp), False, table, None)
+    off, _ = forces.evaluate(*args, tuple(pp._replace(delta=0.0)), False, table, None)
     first = st.y < cfg.dx
     flux = np.abs(on[first, 2] - off[first, 2])
     # the sink's size: the hydrostatic part over the ghost pairs, 2 delta h c0 hydro g 2y F V

@@ -87,7 +87,7 @@ def test_evaluate_with_the_field_symmetric_equals_gather():
     solver = SPHSolver(cfg, state=s)
     pp = tuple(solver.pair_params(phi))
     tab = field_table(cfg.kernel_id)
-    a, _ = evaluate(s.x, s.y, s.vx, s.vy, s.rho, s.m, cfg.length, cfg.height, cfg.noslip, pp, False, tab)
+    a, _ = evaluate(s.x, s.y, s.vx, s.vy, s.rho, s.m, cfg.length, cfg.height, cfg.noslip, pp, False, tab, None)
     b, _ = evaluate_gather(s.x, s.y, s.vx, s.vy, s.rho, s.m, cfg.length, cfg.height, cfg.noslip, pp, False, tab)
     np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-11 * np.max(np.abs(a)))
 
@@ -109,7 +109,7 @@ def test_rest_state_the_field_holds_the_bottom_layers(kernel, h_over_dx, bound):
     bottom = s.y < cfg.dx
     a_plain, _ = evaluate(s.x, s.y, s.vx, s.vy, s.rho, s.m, cfg.length, cfg.height, cfg.noslip, plain, False)
     a_field, _ = evaluate(s.x, s.y, s.vx, s.vy, s.rho, s.m, cfg.length, cfg.height, cfg.noslip,
-                          tuple(pp), False, field_table(cfg.kernel_id))
+                          tuple(pp), False, field_table(cfg.kernel_id), None)
     g = cfg.gravity
     assert 1.0 - a_plain[bottom, 1].mean() / g > 0.3
     assert abs(1.0 - a_field[bottom, 1].mean() / g) < bound
