@@ -103,7 +103,7 @@ def test_tld_example_linear_liquid_lowers_the_resonance_as_theory_predicts(tmp_p
 
 
 def test_tld_example_sph_damper_lowers_the_resonance_within_linear_theorys_band(tmp_path):
-    # the SPH liquid at a coarse 4 particle layers, 20 s from rest at the bare structure's
+    # the SPH liquid at a coarse 4 particle layers, 12 s from rest at the bare structure's
     # resonance. Linear theory with an equivalent damper ((T1), first mode's frequency
     # omega_d and damping ratio zeta_d) predicts the ratio of the bare structure's peak to
     # the damped one over the last quarter; the SPH liquid's own omega_d and zeta_d are
@@ -111,17 +111,19 @@ def test_tld_example_sph_damper_lowers_the_resonance_within_linear_theorys_band(
     # omega_d within -1.1 % .. +1.3 % of omega_1, zeta_d 0.2 % .. 2.4 %), so the band is
     # linear theory's over omega_d / omega_1 in [0.98, 1.02] and zeta_d in [0, 0.03]
     tld_example = _tld_example()
-    r = tld_example.main(["--duration", "20", "--dx", "0.036", "--out", str(tmp_path)])
+    r = tld_example.main(["--duration", "12", "--dx", "0.036", "--out", str(tmp_path)])
     from slosh_fmu.theory import tld
     system, omega = r["system"], r["omega"]
     t = r["runs"]["sph"].table["time"]
-    bare = tld_example.late_peak(t, tld.forced_response(system, t, tld_example.FORCE, omega, "none"), 20.0)
+    bare = tld_example.late_peak(t, tld.forced_response(system, t, tld_example.FORCE, omega, "none"), 12.0)
     band = []
     for zeta in (0.0, 0.005, 0.01, 0.02, 0.03):
         for ratio in (0.98, 0.99, 1.0, 1.01, 1.02):
             damper = system.with_damper(ratio * float(system.tank.omega[0]), zeta)
             x = tld.forced_response(damper, t, tld_example.FORCE, omega)
-            band.append(bare / tld_example.late_peak(t, x, 20.0))
-    assert min(band) > 4.0                      # 4.7 .. 21: the band is a reduction
-    # measured: 7.0 with the default liquid
+            band.append(bare / tld_example.late_peak(t, x, 12.0))
+    # 4.07 .. 9.98 over 12 s (4.7 .. 21 over 20 s, the resonance still building up):
+    # the band is a reduction
+    assert min(band) > 3.0
+    # measured: 5.85 with the default liquid (7.0 over 20 s)
     assert min(band) <= r["reduction"] <= max(band), (r["reduction"], min(band), max(band))

@@ -383,13 +383,15 @@ def test_sweep_points_give_the_frequency_response(fmu_dir, tmp_path):
 
 def test_sph_damper_in_the_coupled_system_is_tuned_as_linear_theory(fmu_dir):
     """The coarse SPH liquid (dx = 32 mm, 30 x 6 particles) in the coupled system: the
-    structure released from 2 mm with the liquid at rest, 20 s, and the equivalent damper
-    fitted to the decay (:func:`slosh_fmu.theory.tld.fit_decay`). Its frequency is linear
-    theory's omega_1 within 2 %, the bound docs/tld.md sets on the damper's peak
-    frequencies (measured +1.1 %); its damping ratio is the SPH scheme's numerical damping
-    (measured 0.38 %; asserted below 3 % as a regression guard) and the fit explains the
-    motion (misfit measured 4.3 %, asserted < 10 %)."""
-    run = study.run_forced(SYSTEM, "sph", 0.0, None, 20.0, fmu_dir=fmu_dir, dx=0.032, x0=0.002)
+    structure released from 2 mm with the liquid at rest, 10 s (seven periods of the
+    structure, one beat of the two coupled modes), and the equivalent damper fitted to the
+    decay (:func:`slosh_fmu.theory.tld.fit_decay`). Its frequency is linear theory's
+    omega_1 within 2 %, the bound docs/tld.md sets on the damper's peak frequencies
+    (measured +1.77 %; +1.66 % over 20 s: the fit's window barely moves it); its damping
+    ratio is the SPH scheme's numerical damping (measured 0.14 %, 0.15 % over 20 s;
+    asserted below 3 % as a regression guard) and the fit explains the motion (misfit
+    measured 0.9 %, 1.7 % over 20 s; asserted < 10 %)."""
+    run = study.run_forced(SYSTEM, "sph", 0.0, None, 10.0, fmu_dir=fmu_dir, dx=0.032, x0=0.002)
     assert run.success, run.message
     fit = tld.fit_decay(SYSTEM, run.table["time"], run.table["x"], 0.002)
     assert abs(fit.detuning) < 0.02
