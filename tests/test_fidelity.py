@@ -49,7 +49,9 @@ def model(fidelity, kin0=Kinematics(), **params):
 
 def prescribed(m, kin_of, H, n_steps, names=("slosh_Fx", "slosh_Mz", "eta_left")):
     """Drive a SloshModel through kin_of(t) (position and velocity at t, the mean
-    acceleration over the step held, as the masters give it); outputs at t_1..t_n."""
+    acceleration over the step held, as the masters give it); outputs at t_1..t_n. The
+    kinematics are floats, as a master's are: an int among them would type the pair loop's
+    parameters anew, and numba would compile the whole loop again for it."""
     rows = []
     for n in range(n_steps):
         t = n * H
@@ -172,7 +174,7 @@ def test_linear_model_matches_the_closed_form_sway_of_case_a():
     s0, W, H = 0.002, 0.8 * 3.7594, 0.01
     m = model("linear", tank_length=2.0, tank_height=2.0, fill_depth=1.0, cm_x=1.0, cm_y=1.0,
               probe_x=0.5, n_modes=20)
-    kin = lambda t: (s0 * (1 - math.cos(W * t)), 0, 0, s0 * W * math.sin(W * t), 0, 0)  # noqa: E731
+    kin = lambda t: (s0 * (1 - math.cos(W * t)), 0.0, 0.0, s0 * W * math.sin(W * t), 0.0, 0.0)  # noqa: E731
     rows = prescribed(m, kin, H, 200, ("eta_left", "slosh_Fx", "slosh_Fy"))
     t = H * np.arange(1, 201)
     ref = sway_one_minus_cos(LinearTank(2.0, 1.0, n_modes=20), t, s0, W)
@@ -188,7 +190,7 @@ def test_frozen_and_linear_agree_at_low_frequency_in_translation():
     # a = A (1 - cos W t), W = omega_1 / 10: the modes add sum m_n (W/omega_n)^2 /
     # (1 - (W/omega_n)^2) A forced and as much again free (from rest): that bound
     W, A, H = 0.1 * OMEGA1_B, 0.5, 0.05       # exact modal integration: H may be long
-    kin = lambda t: (0, 0, 0, A * (t - math.sin(W * t) / W), 0, 0)  # noqa: E731
+    kin = lambda t: (0.0, 0.0, 0.0, A * (t - math.sin(W * t) / W), 0.0, 0.0)  # noqa: E731
     n = int(2 * 2 * math.pi / W / H)
     lin = prescribed(model("linear"), kin, H, n, ("slosh_Fx", "slosh_Fy", "eta_left"))
     fro = prescribed(model("frozen"), kin, H, n, ("slosh_Fx", "slosh_Fy", "eta_left"))
@@ -211,7 +213,7 @@ def test_frozen_and_linear_differ_in_pitch_by_the_free_surface_moment():
     # free-surface moment); the irrotational inertia J_C < I_C adds alpha (I_C - J_C).
     # Both to (W / omega_1)^2 = 1 %: 3 % of the largest predicted difference.
     W, p0, H = 0.1 * OMEGA1_B, 0.02, 0.05
-    kin = lambda t: (0, 0, p0 * (1 - math.cos(W * t)), 0, 0, p0 * W * math.sin(W * t))  # noqa: E731
+    kin = lambda t: (0.0, 0.0, p0 * (1 - math.cos(W * t)), 0.0, 0.0, p0 * W * math.sin(W * t))  # noqa: E731
     n = int(2 * math.pi / W / H)
     lin = prescribed(model("linear", n_modes=20), kin, H, n, ("slosh_Mz",))
     fro = prescribed(model("frozen"), kin, H, n, ("slosh_Mz",))
@@ -305,14 +307,14 @@ def test_linear_follows_sph_on_case_a():
     # case A's sway (s0 = 2 mm, Omega = 0.8 Omega_0) over its first 0.6 s, SPH at the
     # coarse dx = 0.1 m (20 x 10 particles; tests/test_paper_cases holds SPH at 0.05 m to
     # linear theory within 5 % of the amplitude, its error falling with dx). Regression
-    # guard: measured 14.5 % (left wall) and 7.1 % (right) at this dx; the difference
+    # guard: measured 12.6 % (left wall) and 8.4 % (right) at this dx; the difference
     # between the walls, a wave of 4 mm seen by particles of 100 mm, shows the probe's
     # resolution error is of that size, so 25 % allows one more such amount (the force at
     # this dx is mostly acoustic noise, not compared)
     s0, W, H = 0.002, 0.8 * 3.7594, 0.01
     p = dict(tank_length=2.0, tank_height=2.0, fill_depth=1.0, cm_x=1.0, cm_y=1.0, probe_x=0.5,
              dx=0.1)
-    kin = lambda t: (s0 * (1 - math.cos(W * t)), 0, 0, s0 * W * math.sin(W * t), 0, 0)  # noqa: E731
+    kin = lambda t: (s0 * (1 - math.cos(W * t)), 0.0, 0.0, s0 * W * math.sin(W * t), 0.0, 0.0)  # noqa: E731
     n, names = 60, ("eta_left", "eta_right")
     lin = prescribed(model("linear", n_modes=20, **p), kin, H, n, names)
     sph = prescribed(model("sph", **p), kin, H, n, names)
