@@ -284,16 +284,30 @@ def test_build_fmu_builds_the_structure_alone(tmp_path):
     assert is_current("Structure", tmp_path / "Structure.fmu")
 
 
+@pytest.fixture(scope="module")
+def forced_run(fmu_dir):
+    """run_forced of the system under 2 N at 3.9 rad/s for 20 s with (liquid, step), each
+    run once per module (test_iterative_master_* reuses the linear liquid's at 0.01 s)."""
+    runs = {}
+
+    def run(liquid, step):
+        if (liquid, step) not in runs:
+            runs[liquid, step] = study.run_forced(SYSTEM, liquid, 2.0, 3.9, 20.0, fmu_dir=fmu_dir,
+                                                  step=step)
+        return runs[liquid, step]
+    return run
+
+
 @pytest.mark.parametrize("liquid, step, tol", [("none", 0.02, 1e-12), ("frozen", 0.02, 1e-3),
                                                  ("linear", 0.02, 5e-3), ("linear", 0.01, 1.5e-3)])
-def test_fmpy_master_gives_the_closed_form(fmu_dir, liquid, step, tol):
+def test_fmpy_master_gives_the_closed_form(forced_run, liquid, step, tol):
     """iqn-ils on the frozen and linear liquids against (T4) from rest, F0 = 2 N at 3.9 rad/s
     (near the lower peak) over 20 s. The structure alone is exact (measured 1e-14). The
     coupled runs are second order in H: the liquid's FMU integrates its modes exactly under
     held accelerations, so the error is that of holding a(t) over a step, ~ (W H)^2 / 12
     relative (5e-4 at H = 0.02 s); measured 3.4e-4 (frozen), 2.2e-3 and 5.6e-4 (linear at
     0.02 and 0.01 s), whose ratio 3.9 shows the order."""
-    run = study.run_forced(SYSTEM, liquid, 2.0, 3.9, 20.0, fmu_dir=fmu_dir, step=step)
+    run = forced_run(liquid, step)
     assert run.success, run.message
     t, x = run.table["time"], run.table["x"]
     ref = tld.forced_response(SYSTEM, t, 2.0, 3.9, liquid)
@@ -338,7 +352,7 @@ def test_libcosim_equals_the_fmpy_jacobi_master(fmu_dir, tld_ssd):
         assert np.max(np.abs(table[name] - ref[name])) <= 1e-8 * scale, name
 
 
-def test_iterative_master_removes_the_lag_of_the_jacobi_exchange(fmu_dir):
+def test_iterative_master_removes_the_lag_of_the_jacobi_exchange(fmu_dir, forced_run):
     """The linear liquid (cheap, with a closed form) under libcosim's Jacobi scheme and
     under fmpy's iqn-ils, 2 N at 3.9 rad/s for 20 s at H = 0.01 s: Jacobi holds the
     liquid's load a step behind, which shifts the coupled modes' damping (docstring of
@@ -349,7 +363,7 @@ def test_iterative_master_removes_the_lag_of_the_jacobi_exchange(fmu_dir):
     jacobi = lr.run_by_hand(fmu_dir, slosh, structure, 0.01, 20.0, rigid_fmu="Structure.fmu")
     ref = tld.forced_response(SYSTEM, jacobi["time"], 2.0, 3.9)
     err_jacobi = np.max(np.abs(jacobi["x"] - ref)) / np.max(np.abs(ref))
-    iqn = study.run_forced(SYSTEM, "linear", 2.0, 3.9, 20.0, fmu_dir=fmu_dir, step=0.01)
+    iqn = forced_run("linear", 0.01)
     ref = tld.forced_response(SYSTEM, iqn.table["time"], 2.0, 3.9)
     err_iqn = np.max(np.abs(iqn.table["x"] - ref)) / np.max(np.abs(ref))
     assert err_jacobi > 0.01 and err_iqn < 1.5e-3
