@@ -296,7 +296,8 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     (n, 7) array (see :func:`interactions`; (n, 11) with the renormalised diffusion or
     shifting, see :func:`evaluate`), and the number of ghosts made.
 
-    Steps: Tait pressures; mirror ghosts (hydrostatic); cell sort of fluid and ghosts
+    Steps: Tait pressures; mirror ghosts (hydrostatic; free-slip velocities but in the
+    viscous operator); cell sort of fluid and ghosts
     together; data gathered in cell order; the scheme's renormalisation pass if any; the
     strain-rate pass if mu > 0; the interaction pass (threaded if ``parallel``); rates
     scattered back. Python glue over the compiled passes: numba compiles each pass once
@@ -305,8 +306,16 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     """
     mu = pp[5]
     n = x.shape[0]
+    # the ghosts' free-slip velocities for the inviscid terms, the no-slip ones (the same
+    # slots, made by the no-slip mirror) for the viscous operator
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
+        x, y, vx, vy, rho, m, length, height, False, _ghost_params(pp, wall_table))
+    vxv, vyv = vxs, vys
+    if noslip and mu > 0.0:
+        vxv, vyv = slots_in_cell_order(x, y, vx, vy, rho, m, length, height, True,
+                                       _ghost_params(pp, wall_table))[5:7]
+        if pp[18] == 1:
+            vxs, vys = vxv, vyv
     nt = n + ng
     vol = ms / rhos
     rhod, pd, grd = _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
@@ -315,7 +324,7 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
         gradient = velocity_gradient if parallel else velocity_gradient_serial
-        gradient(xs, ys, vxs, vys, rhos, ms, ghost, start, pp, grad_s)
+        gradient(xs, ys, vxv, vyv, rhos, ms, ghost, start, pp, grad_s)
         gslot = slot_gradients(order, n, grad_s, gparent, gcode, noslip)
         eps[:, 0] = gslot[:, 0] - gslot[:, 3]
         eps[:, 1] = gslot[:, 1] + gslot[:, 2]

@@ -92,6 +92,22 @@ def test_scheme_pair_terms_equal_the_gather_loop(sph, viscosity, noslip):
         assert np.max(np.abs(lag - out) / scale) < 1e-12
 
 
+@pytest.mark.threads
+@pytest.mark.parametrize("viscosity", [0.0, 0.3])
+def test_default_scheme_threaded_equals_the_gather_loop(viscosity):
+    # the default scheme's threaded pair loops (coloured column blocks, every numba
+    # thread; no-slip walls) against the gather loop: 1e-12 as above
+    s, args = _scrambled({}, viscosity)
+    pp = tuple(s.pair_params(0.1))
+    ref, _ = evaluate_gather(*args, True, pp, False)
+    scale = np.max(np.abs(ref), axis=0)
+    scale[scale == 0.0] = 1.0
+    out, _ = forces.evaluate(*args, True, pp, True, None, None)
+    assert np.max(np.abs(out - ref) / scale) < 1e-12
+    lag, _ = forces.evaluate(*args, True, pp, True, None, out[:, 7:9])
+    assert np.max(np.abs(lag - out) / scale) < 1e-12
+
+
 # ----------------------------------------------------------- conservation (no walls near)
 def _blob(sph, n_side=14, dx=0.02, seed=4, viscosity=0.0):
     """A jittered square of liquid in the middle of a 2 m x 2 m tank (no ghosts within

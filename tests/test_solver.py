@@ -215,6 +215,7 @@ def _scrambled_state(kernel, viscosity=0.5, av=0.05, delta=0.1, seed=1):
     return s, (x, y, vx, vy, rho, st.m, cfg.length, cfg.height)
 
 
+@pytest.mark.threads
 @pytest.mark.parametrize("kernel", ["wendland-c2", "gaussian", "cubic-spline"])
 @pytest.mark.parametrize("noslip", [False, True])
 def test_symmetric_pair_loop_equals_the_gather_loop(kernel, noslip):

@@ -212,6 +212,27 @@ def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, noslip, pp):
 
 
 @nb.njit(cache=True)
+def viscous_slot_velocities(vxs, vys, order, n, gcode, noslip):
+    """The slots' velocities for the viscous operator from the free-slip ones of
+    :func:`slots_in_cell_order`: with ``noslip`` each wall ghost's tangential component
+    reversed too (side walls: vy, floor and lid: vx; corner images keep (-vx, -vy)), so
+    that the mirror velocity vanishes at the wall (theory.md §3); otherwise the same arrays."""
+    if not noslip:
+        return vxs, vys
+    vxv = vxs.copy()
+    vyv = vys.copy()
+    for k in range(order.shape[0]):
+        o = order[k]
+        if o >= n:
+            code = gcode[o - n]
+            if code == 1:
+                vyv[k] = -vys[k]
+            elif code == 2:
+                vxv[k] = -vxs[k]
+    return vxv, vyv
+
+
+@nb.njit(cache=True)
 def slot_gradients(order, n, grad_s, gparent, gcode, noslip):
     """Every slot's velocity gradient (nt, 4) for the viscous term (eqs. 6-7): the fluid
     slots' own from the strain-rate pass ``grad_s``, each ghost's from its parent's by
@@ -1129,8 +1150,14 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     """
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
     n = x.shape[0]
+    # the ghosts' velocities: the free-slip mirror (impermeable walls) in the continuity,
+    # artificial-viscosity and Riemann terms; the no-slip mirror in the viscous operator
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, noslip, _ghost_params(pp, wall_table))
+        x, y, vx, vy, rho, m, length, height, False, _ghost_params(pp, wall_table))
+    vxv, vyv = viscous_slot_velocities(vxs, vys, order, n, gcode, noslip and mu > 0.0)
+    if mu > 0.0 and pp[18] == 1:   # the laplacian viscosity acts in the interaction pass
+        vxs = vxv
+        vys = vyv
     nt = n + ng
     pr = np.empty(nt)
     prc = np.empty(nt)
@@ -1171,9 +1198,9 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))
         if parallel:
-            gradient_sym(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
+            gradient_sym(xs, ys, vxv, vyv, vol, ghost, start, pp, bounds, grad_s)
         else:
-            gradient_sym_serial(xs, ys, vxs, vys, vol, ghost, start, pp, bounds, grad_s)
+            gradient_sym_serial(xs, ys, vxv, vyv, vol, ghost, start, pp, bounds, grad_s)
         gslot = slot_gradients(order, n, grad_s, gparent, gcode, noslip)
         for k in range(nt):
             gk = gslot[k]
