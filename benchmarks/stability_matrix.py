@@ -168,7 +168,7 @@ def momentum_error(point, run) -> float:
     if run is None or run.size < 2:
         return math.nan
     spec = make_scene(point).body
-    if spec.get("joint", "prismatic-x") != "prismatic-x":
+    if spec.joint != "prismatic-x":
         return math.nan
     f0, w, m = spec.push_amplitude, spec.push_omega, spec.mass
     t = np.atleast_1d(run["time"])
