@@ -3,7 +3,7 @@
     python benchmarks/fmu_overhead.py [--duration 1] [--step 0.005] [--rounds 4]
 
 Scene: paper case B's tank and sway (x = 5 mm sin(4.387 t)) with the FMU's default SPH
-settings (dx = 0.02 m, 480 particles, Wendland C2, delta-SPH), one numba thread.
+settings (dx = 0.02 m, 480 particles, the default liquid) and sound speed, one numba thread.
 
 - core: ``simulate`` of the package with the sway prescribed and a sample (slosh load,
   three surface probes, momentum, energy) every H;
@@ -70,12 +70,15 @@ class Fmu:
 
 
 def core_scene(pkg: str, duration: float, step: float):
-    """Paper case B's scene with the FMU's default SPH settings, from package ``pkg``."""
-    fs = importlib.import_module(f"{pkg}.fmu_support")
+    """Paper case B's scene with the FMU's default SPH settings and sound speed, from
+    package ``pkg``."""
+    params = importlib.import_module(f"{pkg}.fmi.parameters")
+    variables = importlib.import_module(f"{pkg}.fmi.variables")
     load_scene = importlib.import_module(f"{pkg}.scene").load_scene
-    v = fs.start_values(fs.SLOSH_TANK_VARIABLES)
-    sph = {k: v[k] for k in fs._SPH_KEYS}
-    return load_scene("paper-b").replace(sph={"preset": "clean", **sph},
+    v = variables.start_values(variables.SLOSH_TANK_VARIABLES)
+    sph = {k: v[k] for k in params._SPH_KEYS}
+    sph["sound_speed"] = params.slosh_setup(v).config.c0   # the FMU's automatic c0
+    return load_scene("paper-b").replace(sph=sph,
                                          output={"sample_interval": step, "snapshot_times": ()},
                                          duration=duration)
 
@@ -104,7 +107,7 @@ def main(argv=None) -> int:
         fmu.s.setupExperiment(startTime=0.0)
         fmu.s.enterInitializationMode()
         fmu.s.exitInitializationMode()           # imports the bundle, loads the kernels
-        core_sim = importlib.import_module(f"{fmu.package}.simulate")   # the bundled copy
+        core_sim = importlib.import_module(f"{fmu.package}.simulation.prescribed")   # the bundled copy
         simulate = core_sim.simulate
         sc = core_scene(fmu.package, args.duration, args.step)
         motion = core_sim.motion_from_scene(sc)

@@ -22,6 +22,7 @@ and, independently, summed from the ghost forces (:meth:`SPHSolver.wall_load`).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import hashlib
 import math
 import warnings
@@ -904,9 +905,23 @@ class SPHSolver:
     def snapshot(self) -> dict:
         """Everything needed to resume bit-identically (arrays copied); the Mach watch's
         warning is not rolled back (it is given once)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in (
-            "cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table", "sound_speed_warning")})
+        return {k: _copied(v) for k, v in self.__dict__.items() if k not in (
+            "cfg", "grid", "parallel", "_pp", "_pp_key", "_wall_table", "sound_speed_warning")}
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""
-        self.__dict__.update(copy.deepcopy(snap))
+        self.__dict__.update({k: _copied(v) for k, v in snap.items()})
+
+
+def _copied(value):
+    """A copy of one solver attribute for :meth:`SPHSolver.snapshot`: arrays and the
+    particle state copied, plain tuples element by element, dataclasses shallow (their
+    fields are numbers), immutable values (numbers, named tuples, strings) as they are; a
+    fraction of ``copy.deepcopy``'s cost (it ran once per communication step)."""
+    if isinstance(value, (np.ndarray, ParticleState)):
+        return value.copy()
+    if isinstance(value, tuple) and not hasattr(value, "_fields"):
+        return tuple(_copied(v) for v in value)
+    if dataclasses.is_dataclass(value):
+        return copy.copy(value)
+    return value
