@@ -26,6 +26,18 @@ def test_ratio_of_a_sinusoid_is_its_closed_form(f):
     assert bool(w.warning) == (math.sin(math.pi * f * H) ** 2 > RINGING_THRESHOLD)
 
 
+def test_a_short_communication_step_is_sampled_near_5_ms():
+    """At H = 0.25 ms the watch samples every 20th point (5 ms): a 64.5 Hz ringing gives
+    sin^2(pi 64.5 0.005) = 0.72 (every point: sin^2(pi 64.5 0.00025) = 0.0026, unseen)."""
+    H = 0.00025
+    w = RingingWatch("gauss-seidel", H, window=400)
+    assert w.stride == 20
+    for n in range(20 * 400):
+        w.push(n * H, (math.sin(2 * math.pi * 64.5 * n * H), 0.0, 0.0))
+    assert w.ratio == pytest.approx(math.sin(math.pi * 64.5 * 0.005) ** 2, rel=1e-2)
+    assert w.warning
+
+
 def test_a_tank_at_rest_gives_no_ratio():
     w = RingingWatch("gauss-seidel", 0.005)
     assert not any(w.push(n * 0.005, (0.0, 0.0, 0.0)) for n in range(100))

@@ -10,15 +10,18 @@ liquid scheme: the renormalised density diffusion of the default (``delta-sph``)
 acoustic waves little (docs/liquid.md measures a damping ratio of about 0.25 % at 32 mm), so
 under an explicit master the mode can grow even with the tank-wall limit's substeps.
 
-The watch measures, over the last ``window`` communication points and for each of the
-tank's accelerations a = (ax, ay, alpha), the ratio
+The watch samples the tank's accelerations a = (ax, ay, alpha) every ``stride``
+communication points, stride = max(1, round(5 ms / H)) (so that the sampling interval
+H_s = stride H is near 5 ms whatever H: a mode of some 60-130 Hz, the tank-wall mode's
+range, then shows as a step-to-step oscillation), and measures over the last ``window``
+samples the ratio
 
     R = rms(a_n - 2 a_n-1 + a_n-2) / (4 max rms(a_n))
 
 (max: the largest window rms of a so far in the run, so that a motion passing through
-a = 0 does not make R large), which is sin^2(omega H / 2) for a steady oscillation of
-frequency omega: 1 at the Nyquist frequency of the communication grid, 2.5e-4 for sloshing
-at 1 Hz with H = 5 ms. The liquid's acoustic noise on a light tank gives about 0.01 (paper
+a = 0 does not make R large), which is sin^2(omega H_s / 2) for a steady oscillation of
+frequency omega: 1 at the Nyquist frequency of the sampling, 2.5e-4 for sloshing at 1 Hz
+(a mode at a whole multiple of 1 / H_s, 200 Hz, would alias to zero and go unseen). The liquid's acoustic noise on a light tank gives about 0.01 (paper
 case C at 48 mm under IQN-ILS); a fed tank-wall mode grows past 0.1 within a second or
 two. It warns once when R exceeds ``threshold``.
 """
@@ -29,8 +32,10 @@ from collections import deque
 
 import numpy as np
 
-#: communication points the ratio is taken over
+#: samples the ratio is taken over
 RINGING_WINDOW = 40
+#: the sampling interval the watch aims at (s): every round(RINGING_SAMPLE / H) points
+RINGING_SAMPLE = 0.005
 #: the ratio above which the watch warns (smooth motions sit orders of magnitude below)
 RINGING_THRESHOLD = 0.1
 #: accelerations below this rms (m/s^2, rad/s^2) are a tank at rest: no ratio
@@ -46,12 +51,17 @@ class RingingWatch:
                  threshold: float = RINGING_THRESHOLD):
         self.master, self.step = master, float(step)
         self.window, self.threshold = int(window), float(threshold)
+        self.stride = max(1, round(RINGING_SAMPLE / self.step))
+        self._count = 0
         self.samples: deque = deque(maxlen=self.window)
         self.warning = ""
         self.ratio = 0.0
         self.peak = None
 
     def push(self, t: float, accelerations) -> str:
+        self._count += 1
+        if (self._count - 1) % self.stride:
+            return ""
         self.samples.append(np.asarray(accelerations, dtype=float))
         if self.warning or len(self.samples) < self.window:
             return ""
