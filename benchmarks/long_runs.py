@@ -14,7 +14,7 @@ Reported every 0.5 s: the total energy E = kinetic + potential + Tait compressio
 sloshing energy of the decay run; the volume sum m/rho and its drift; the particles lost
 (outside the tank or non-finite; must be 0); the largest density error.
 
-    python benchmarks/long_runs.py [--duration 60] [--dx 0.032] [--preset inviscid|clean]
+    python benchmarks/long_runs.py [--duration 60] [--dx 0.032] [--preset inviscid|clean|default]
                                    [--out benchmarks/results]
 """
 
@@ -43,6 +43,8 @@ PRESETS = {
     # the field's clean-pressure settings (Wendland C2, h = 1.5 dx, AV 0.01, delta-SPH 0.1):
     # dissipative by design, the energy drift measures how much
     "clean": {"preset": "clean"},
+    # the default liquid (the robust preset: renormalised delta-SPH, Wendland C2, h = 1.5 dx)
+    "default": {},
 }
 
 
