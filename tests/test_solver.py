@@ -430,3 +430,21 @@ def test_multi_step_path_reports_a_blow_up_like_the_step_path(what, check):
     if what == "density":
         assert ref.step_count > 10  # failed mid-batch, not on the first step
     np.testing.assert_array_equal(fast.state.x, ref.state.x)
+
+
+def test_int_kinematics_compile_nothing_new():
+    # Kinematics(ax=1) with ints: the solver takes them as floats, so the compiled loops
+    # keep the signatures a float run made (an int typed the pair parameters anew: a
+    # second cold compile of the pair loop, some 45 s)
+    from slosh_fmu.mechanics import frame as frame_module
+    from slosh_fmu.sph import pair_loop
+    cfg = sph_config(Tank(0.4, 0.4), Liquid(0.1), SPHSettings.from_dict({"dx": 0.025}))
+    kernels = (pair_loop.evaluate, frame_module.relative_acceleration_from_rates)
+    floats = SPHSolver(cfg, kinematics=Kinematics(ax=0.5, omega=0.1))
+    floats.step(1e-4, Kinematics(ax=0.5, omega=0.1))
+    before = [len(k.signatures) for k in kernels]
+    ints = SPHSolver(cfg, kinematics=Kinematics(ax=1, omega=0))
+    ints.step(1e-4, Kinematics(ax=1, omega=0))
+    ints.set_kinematics(Kinematics(ax=2, alpha=1))
+    assert [len(k.signatures) for k in kernels] == before
+    assert all(type(v) is float for v in ints.kin)

@@ -478,7 +478,7 @@ class SPHSolver:
         self.state = state.copy() if state is not None else hydrostatic_lattice(config)
         self.time = float(time)
         self.step_count = 0
-        self.kin = kinematics
+        self.kin = _floats(kinematics)
         self.grid = grid_for_tank(config.length, config.height, config.support_radius)
         #: threaded pair loops (numba prange) when there are enough particles to pay
         self.parallel = self.state.n >= PARALLEL_MIN_PARTICLES and nb.get_num_threads() > 1
@@ -555,6 +555,7 @@ class SPHSolver:
         self._eval_v = (vx, vy)
 
     def _frame(self, kin: Kinematics, vx, vy):
+        kin = _floats(kin)
         gx, gy, acx, acy, om, al = frame_terms(kin, self.cfg.gravity)
         s = self.state
         relative_acceleration_from_rates(s.x, s.y, self.cfg.cm_x, self.cfg.cm_y, vx, vy, self.rates,
@@ -911,6 +912,12 @@ class SPHSolver:
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` (the snapshot stays usable)."""
         self.__dict__.update({k: _copied(v) for k, v in snap.items()})
+
+
+def _floats(kin: Kinematics) -> Kinematics:
+    """``kin`` with every value a float: an int among them (``Kinematics(ax=1)``) would type
+    the compiled loops' arguments anew and compile them again (the pair loop: some 45 s)."""
+    return kin if all(type(v) is float for v in kin) else Kinematics(*(float(v) for v in kin))
 
 
 def _copied(value):
