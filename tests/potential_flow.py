@@ -17,3 +17,19 @@ def modal_tail(liquid_mass, length, depth, n_modes):
     (2n-1)^3) for large n, whose tail sum is below 8 m_liq L / (pi^3 d) / (4 N^2) (coarse,
     safe)."""
     return 8 * liquid_mass * length / (np.pi**3 * depth) / (4 * n_modes**2)
+
+
+def mode1_velocity(x, y, length, depth):
+    """Linear theory's first sloshing mode of a rectangular tank, phi ~ cosh(k y) cos(k x),
+    k = pi / L: its velocity (u, v) at (x, y) above the floor, scaled so that the surface's
+    vertical speed amplitude is 1 (divergence-free, no flow through the walls or floor)."""
+    k = np.pi / length
+    b = 1.0 / (k * np.sinh(k * depth))
+    return -b * k * np.cosh(k * y) * np.sin(k * x), b * k * np.sinh(k * y) * np.cos(k * x)
+
+
+def mode1_amplitude(state, length, depth):
+    """The particles' velocity projected on :func:`mode1_velocity` (mass-weighted, m/s)."""
+    u, v = mode1_velocity(state.x, state.y, length, depth)
+    m = state.m
+    return np.sum(m * (state.vx * u + state.vy * v)) / np.sum(m * (u * u + v * v))

@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 from gather_oracle import evaluate_gather
+from potential_flow import mode1_amplitude, mode1_velocity
 
 from slosh_fmu.errors import ParameterError
 from slosh_fmu.mechanics.frame import Kinematics
@@ -280,10 +281,9 @@ def _run(sph, duration, every, sample, mode_amplitude=0.0):
     cfg = sph_config(Tank(L, 1.0), Liquid(D), SPHSettings.from_dict({"dx": 0.032, **sph}))
     s = SPHSolver(cfg)
     if mode_amplitude:
-        b = 1.0 / (K1 * math.sinh(K1 * D))
         st = s.state
-        st.vx = -mode_amplitude * OMEGA1 * b * K1 * np.cosh(K1 * st.y) * np.sin(K1 * st.x)
-        st.vy = mode_amplitude * OMEGA1 * b * K1 * np.sinh(K1 * st.y) * np.cos(K1 * st.x)
+        u, v = mode1_velocity(st.x, st.y, L, D)
+        st.vx, st.vy = mode_amplitude * OMEGA1 * u, mode_amplitude * OMEGA1 * v
         s.reframe(Kinematics())
     out = [sample(s)]
     for k in range(1, int(round(duration / every)) + 1):
@@ -312,13 +312,8 @@ def test_robust_free_decay_against_linear_theory_coarse():
     # 4.228 rad/s; measured +1.7 % (the Wendland kernel's lattice error, docs/liquid.md;
     # bound 2.5 %, a regression guard), damping ratio 0.16 % (bound 0.5 %; the clean
     # preset's artificial viscosity gives 1.1 % here).
-    def sample(s):
-        st = s.state
-        b = 1.0 / (K1 * math.sinh(K1 * D))
-        ux = -b * K1 * np.cosh(K1 * st.y) * np.sin(K1 * st.x)
-        uy = b * K1 * np.sinh(K1 * st.y) * np.cos(K1 * st.x)
-        return np.sum(st.m * (st.vx * ux + st.vy * uy)) / np.sum(st.m * (ux * ux + uy * uy))
-    s, q = _run({"preset": "robust"}, 6.0, 0.01, sample, mode_amplitude=0.005)
+    s, q = _run({"preset": "robust"}, 6.0, 0.01, lambda s: mode1_amplitude(s.state, L, D),
+                mode_amplitude=0.005)
     t = 0.01 * np.arange(len(q))
     zc = [t[i] - q[i] * (t[i + 1] - t[i]) / (q[i + 1] - q[i]) for i in range(len(q) - 1)
           if q[i] * q[i + 1] < 0]

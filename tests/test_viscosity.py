@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from potential_flow import mode1_amplitude, mode1_velocity
 from scipy.optimize import curve_fit
 
 from slosh_fmu.mechanics.frame import Kinematics
@@ -28,20 +29,15 @@ def _decay(dx, nu, wall, duration, every=0.01):
     cfg = sph_config(Tank(L, 1.0), Liquid(D, viscosity=1000.0 * nu),
                      SPHSettings.from_dict({"dx": dx, "wall": wall}))
     s = SPHSolver(cfg)
-    b = 1.0 / (K * math.sinh(K * D))
-    ux = -b * K * np.cosh(K * s.state.y) * np.sin(K * s.state.x)
-    uy = b * K * np.sinh(K * s.state.y) * np.cos(K * s.state.x)
-    s.state.vx, s.state.vy = 0.005 * OMEGA * ux, 0.005 * OMEGA * uy
+    u, v = mode1_velocity(s.state.x, s.state.y, L, D)
+    s.state.vx, s.state.vy = 0.005 * OMEGA * u, 0.005 * OMEGA * v
     s.reframe(Kinematics())
     t, q = [], []
     for i in range(int(round(duration / every)) + 1):
         if i:
             advance_motion(s, i * every, Rest())
-        ux = -b * K * np.cosh(K * s.state.y) * np.sin(K * s.state.x)
-        uy = b * K * np.sinh(K * s.state.y) * np.cos(K * s.state.x)
-        m = s.state.m
         t.append(s.time)
-        q.append(np.sum(m * (s.state.vx * ux + s.state.vy * uy)) / np.sum(m * (ux * ux + uy * uy)))
+        q.append(mode1_amplitude(s.state, L, D))
     return s, np.array(t), np.array(q)
 
 

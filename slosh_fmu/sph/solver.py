@@ -694,7 +694,7 @@ class SPHSolver:
         if self._wall_table is not None:   # the wall field: step by step
             return None
         if self._vh is not None:
-            raise RuntimeError("advance_prescribed between kick_drift and complete")
+            raise RuntimeError("the multi-step path called between kick_drift and complete")
         kind, params = spec
         s, c = self.state, self.cfg
         arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in
