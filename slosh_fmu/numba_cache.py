@@ -6,12 +6,16 @@ a callee in another module (a kernel inlined into the pair loop) leaves a stale 
 possibly crashing entry, and an FMU unzipped into a fresh temporary folder by every new
 host process would recompile everything. Two locators replace it:
 
-- :class:`PackageCacheLocator`, for the package's own files: numba's ``__pycache__``
-  folders, with a freshness stamp that is the digest of every module of the package that
-  holds numba code, so that any edit of the compiled code recompiles all of it;
+- :class:`PackageCacheLocator`, for the package's own files: a per-user folder named after
+  the digest of every module of the package that holds numba code (the same digest is the
+  freshness stamp), so that any edit of the compiled code recompiles all of it and every
+  checkout or install of the same sources shares one compilation;
 - :class:`ContentCacheLocator`, for a bundled copy (``slosh_fmu_bundled_<version>_<hash>``,
   :mod:`slosh_fmu.fmi.bundle`): a per-user folder named after the bundle (its name carries
   the hash of every source), the file's own hash as the stamp.
+
+A folder is made when its sources first compile; folders of either kind not written to
+for :data:`MAX_AGE_DAYS` are removed then (:func:`prune_cache`).
 
 This module imports only the standard library and numba: the package's ``__init__``
 installs the locators (:func:`install_cache_locator`) before any kernel module loads.
@@ -21,7 +25,9 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -34,6 +40,11 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 KERNEL_MODULES = ("sph.solver", "sph.pair_loop", "sph.kernels", "mechanics.frame", "sph.surface")
 
 BUNDLE_PREFIX = "slosh_fmu_bundled_"
+#: The prefix of every folder in :func:`cache_root`: the package's kernels
+#: (``slosh_fmu_<hash>``) and a bundle's (``slosh_fmu_bundled_*``).
+PACKAGE_CACHE_PREFIX = "slosh_fmu_"
+#: Cache folders not written to for this many days are removed when a new one is made.
+MAX_AGE_DAYS = 30
 #: The file in an FMU's resources folder that names the bundled package.
 BUNDLE_NAME_FILE = "slosh_fmu_bundle.txt"
 #: Environment variable that overrides the folder of the content-keyed numba cache.
@@ -100,6 +111,7 @@ class ContentCacheLocator(_nb_caching._CacheLocator):
             return None
         self = cls(py_func, py_file, bundle)
         try:
+            _ensure_folder(Path(self._cache_path))
             self.ensure_cache_path()
         except OSError:
             return None    # not writable: numba's stock locators take over
@@ -128,19 +140,60 @@ def package_stamp() -> str:
     return _PACKAGE_STAMP[0]
 
 
+def package_cache_dir() -> Path:
+    """The per-user folder of this package's compiled kernels:
+    ``cache_root() / slosh_fmu_<first 12 hex digits of package_stamp()>``."""
+    return cache_root() / f"{PACKAGE_CACHE_PREFIX}{package_stamp()[:12]}"
+
+
+def prune_cache(root: Path, keep: str, max_age_days: float = MAX_AGE_DAYS) -> list[str]:
+    """Remove the folders ``slosh_fmu_*`` under ``root`` other than ``keep`` in which no
+    file was written for ``max_age_days`` (compilations of sources that have changed
+    since); returns their names. Errors (a folder in use, no permission) are ignored."""
+    limit = time.time() - max_age_days * 86400.0
+    removed = []
+    for folder in sorted(Path(root).glob(PACKAGE_CACHE_PREFIX + "*")):
+        if folder.name == keep or not folder.is_dir():
+            continue
+        try:
+            newest = max((f.stat().st_mtime for f in folder.rglob("*") if f.is_file()),
+                         default=folder.stat().st_mtime)
+            if newest < limit:
+                shutil.rmtree(folder)
+                removed.append(folder.name)
+        except OSError:
+            continue
+    return removed
+
+
+def _ensure_folder(top: Path, sub: Path | None = None) -> Path:
+    """Make the cache folder ``top`` (a child of :func:`cache_root`; its stale siblings
+    are pruned when it is new) and ``top / sub``; returns the latter. OSError if a
+    folder cannot be made."""
+    if not top.is_dir():
+        top.mkdir(parents=True, exist_ok=True)
+        prune_cache(top.parent, keep=top.name)
+    path = top / sub if sub is not None else top
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
 class PackageCacheLocator(_nb_caching._CacheLocator):
     """numba cache locator for the kernels of this package's own files (not a bundle):
-    the ``__pycache__`` folder beside the source file, as numba's in-tree locator, but
-    with :func:`package_stamp` as the freshness stamp, so that an edit of any module with
-    numba code recompiles every cached kernel. Files of other packages, and a
-    ``__pycache__`` that cannot be written, are left to numba's stock locators."""
+    :func:`package_cache_dir` (a per-user folder named after the digest of every module
+    with numba code, which is also the freshness stamp), one subfolder per package
+    subfolder. An edit of any module with numba code recompiles every cached kernel, and
+    two checkouts or installs of the same sources share one compilation. When the
+    per-user folder cannot be written, the ``__pycache__`` folder beside the source
+    file (as numba's in-tree locator); files of other packages, or neither folder
+    writable, are left to numba's stock locators."""
 
     _slosh_fmu_locator = True
 
-    def __init__(self, py_func, py_file):
+    def __init__(self, py_func, py_file, cache_path):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
-        self._cache_path = os.path.join(os.path.dirname(os.path.abspath(py_file)), "__pycache__")
+        self._cache_path = str(cache_path)
 
     def get_cache_path(self):
         return self._cache_path
@@ -156,12 +209,19 @@ class PackageCacheLocator(_nb_caching._CacheLocator):
         path = Path(py_file).resolve()
         if PACKAGE_DIR not in path.parents or not path.is_file():
             return None
-        self = cls(py_func, py_file)
+        folders = [path.parent / "__pycache__"]
         try:
-            self.ensure_cache_path()
+            folders.insert(0, _ensure_folder(package_cache_dir(), path.parent.relative_to(PACKAGE_DIR)))
         except OSError:
-            return None
-        return self
+            pass
+        for folder in folders:
+            self = cls(py_func, py_file, folder)
+            try:
+                self.ensure_cache_path()     # numba's own check that it can write there
+            except OSError:
+                continue
+            return self
+        return None
 
 
 def _cache_impl_class():

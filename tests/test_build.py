@@ -2,11 +2,12 @@
 locator, and the SSP system of paper case C."""
 
 import hashlib
-import os
 import math
+import os
 import shutil
 import subprocess
 import sys
+import time
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -30,6 +31,7 @@ from slosh_fmu.numba_cache import (
     install_cache_locator,
     numba_sources_digest,
     package_stamp,
+    prune_cache,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -185,13 +187,39 @@ def test_package_locator_stamps_kernels_by_every_numba_module(tmp_path):
     assert numba_sources_digest(pkg) == before
 
 
-def test_package_locator_takes_the_package_files_only(tmp_path):
+def test_package_locator_takes_the_package_files_only(tmp_path, monkeypatch):
+    """The package's kernels go to a per-user folder named after the digest of its numba
+    sources (shared by every checkout of the same sources), one subfolder per package
+    subfolder; the in-tree ``__pycache__`` when that folder cannot be written."""
+    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path / "cache"))
     kernel = ROOT / "slosh_fmu" / "sph" / "kernels.py"
     loc = PackageCacheLocator.from_function(_function_in(tmp_path / "k.py"), str(kernel))
     assert loc.get_source_stamp() == package_stamp()
+    assert loc.get_cache_path() == str(tmp_path / "cache" / f"slosh_fmu_{package_stamp()[:12]}"
+                                       / "sph")
+    assert Path(loc.get_cache_path()).is_dir()
+    (tmp_path / "file").write_text("not a folder")
+    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path / "file" / "cache"))
+    loc = PackageCacheLocator.from_function(_function_in(tmp_path / "k.py"), str(kernel))
     assert loc.get_cache_path() == str(kernel.parent / "__pycache__")
     other = tmp_path / "elsewhere" / "kernels.py"
     assert PackageCacheLocator.from_function(_function_in(other), str(other)) is None
+
+
+def test_prune_cache_removes_stale_folders_only(tmp_path):
+    """Folders of compilations not written to for longer than the age limit go; recent
+    ones, the one in use and folders that are not the package's stay."""
+    now = time.time()
+    for name, age_days in (("slosh_fmu_old", 40), ("slosh_fmu_bundled_old", 31),
+                           ("slosh_fmu_recent", 2), ("slosh_fmu_in_use", 90), ("other", 90)):
+        f = tmp_path / name / "sph" / "k.nbi"
+        f.parent.mkdir(parents=True)
+        f.write_text("x")
+        os.utime(f, (now - age_days * 86400, now - age_days * 86400))
+    removed = prune_cache(tmp_path, keep="slosh_fmu_in_use", max_age_days=30)
+    assert sorted(removed) == ["slosh_fmu_bundled_old", "slosh_fmu_old"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other", "slosh_fmu_in_use",
+                                                           "slosh_fmu_recent"]
 
 
 # --------------------------------------------------------------------------------------
