@@ -15,12 +15,17 @@ free decay of mode 1 (5 mm, started from linear theory's velocity field). Four p
 - ``buckling``: at 12 mm, where the energy appears (first particle row above the floor,
   side walls, surface, interior) and when, with the first row's displacement spectrum;
 - ``decay``: damping ratio and frequency of mode 1 over 20 s at 24 mm against the same
-  knobs and the schemes, and against dx.
+  knobs and the schemes, and against dx;
+- ``start``: the default liquid at rest, 30 s at 24 mm, from other starting arrangements
+  and with other steps: the hydrostatic lattice (the default), the lattice with half the
+  step, with the ``delta-plus`` shifting, a jittered lattice relaxed under a velocity
+  damping (rate 5/s for 8 s, then released at rest), a triangular lattice: whether the
+  rest state's energy is the square lattice's rearrangement.
 
 Writes benchmarks/results/liquid_mechanism.md, liquid_mechanism_*.csv and
 liquid_mechanism_*.png.
 
-    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay]
+    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay,start]
                                           [--quick] [--out benchmarks/results]
 """
 
@@ -43,13 +48,17 @@ from liquid_common import (
     kdk_growth,
     make_solver,
     modal_amplitude,
+    rms_speed,
     run_series,
     start_mode,
 )
 from tqdm import tqdm
 
+from slosh_fmu.mechanics.frame import Kinematics
+from slosh_fmu.sph.eos import density
 from slosh_fmu.sph.ghosts import wall_guard
 from slosh_fmu.sph.pair_loop import evaluate
+from slosh_fmu.sph.solver import ParticleState, SPHSolver
 
 PAPER_INVISCID = {"preset": "paper", "xsph": 0.0}
 
@@ -441,8 +450,117 @@ def part_decay(out: Path, quick: bool) -> list[str]:
             "|---|---|---|---|---|---|", *lines, ""]
 
 
+# -------------------------------------------------------------------------------- start
+def triangular_lattice(solver: SPHSolver) -> ParticleState:
+    """Tank B's liquid on a triangular lattice of the same area per particle dx^2: rows
+    dy = a sqrt(3) / 2 apart, a = dx (2 / sqrt 3)^(1/2) (fitted to the tank), the odd rows
+    shifted by a / 2 and one particle shorter (the side walls, mirrors, cannot continue a
+    triangular lattice), hydrostatic density (theory.md eq. (9)), m = rho L d / N."""
+    c = solver.cfg
+    a0 = c.dx * math.sqrt(2.0 / math.sqrt(3.0))
+    nx = int(round(c.length / a0))
+    a = c.length / nx
+    ny = int(round(c.fill_depth / (a0 * math.sqrt(3.0) / 2.0)))
+    b = c.fill_depth / ny
+    xs, ys = [], []
+    for j in range(ny):
+        row = (np.arange(nx) + 0.5) * a if j % 2 == 0 else (np.arange(nx - 1) + 1.0) * a
+        xs.append(row)
+        ys.append(np.full(row.size, (j + 0.5) * b))
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    rho = np.array([density(pi, c.rho0, c.c0) for pi in c.rho0 * c.gravity * (c.fill_depth - y)])
+    z = np.zeros_like(x)
+    return ParticleState(x, y, z, z.copy(), rho, rho * c.length * c.fill_depth / x.size)
+
+
+def damped_relaxation(solver: SPHSolver, duration: float, rate: float, jitter: float,
+                      seed: int = 1) -> SPHSolver:
+    """The lattice jittered by up to ``jitter`` dx (uniform, both directions), advanced for
+    ``duration`` with every velocity damped by exp(-rate dt) after each step, then
+    released at rest: a new solver from the relaxed positions and densities."""
+    c = solver.cfg
+    st = solver.state.copy()
+    rng = np.random.default_rng(seed)
+    st.x += jitter * c.dx * rng.uniform(-1.0, 1.0, st.n)
+    st.y += jitter * c.dx * rng.uniform(-1.0, 1.0, st.n)
+    s = SPHSolver(c, st)
+    kin = Kinematics()
+    while s.time < duration:
+        dt = s.stable_dt()
+        s.step(dt, kin)
+        f = math.exp(-rate * dt)
+        s.state.vx *= f
+        s.state.vy *= f
+    st = s.state.copy()
+    st.vx[:] = 0.0
+    st.vy[:] = 0.0
+    return SPHSolver(c, st)
+
+
+START = [
+    ("hydrostatic lattice (the default)", {}, None),
+    ("lattice, CFL 0.1 (dt / 2)", {"cfl": 0.1}, None),
+    ("lattice, delta-plus shifting", {"scheme": "delta-plus"}, None),
+    ("jittered 5 % dx, damped 8 s at 5/s", {}, "relaxed"),
+    ("triangular lattice", {}, "triangular"),
+]
+
+
+def part_start(out: Path, quick: bool) -> list[str]:
+    dx = 0.032 if quick else 0.024
+    duration = 6.0 if quick else 30.0
+    cases = START[:2] if quick else START
+    lines, rows, series = [], [], {}
+    bar = tqdm(total=duration * len(cases), desc="start", unit="s sim")
+    for label, sph, start in cases:
+        s = make_solver(dx, sph)
+        if start == "relaxed":
+            s = damped_relaxation(s, 8.0, 5.0, 0.05)
+        elif start == "triangular":
+            s = SPHSolver(s.cfg, triangular_lattice(s))
+        t, r, msg, cpu = run_series(s, duration, 0.1, lambda sv: rms_speed(sv) / SQRT_GD, bar)
+        quiet = r <= 1e-3
+        first_loud = float(t[np.argmin(quiet)]) if not quiet.all() else float("nan")
+        late = t >= duration - 5.0
+        series[label] = (t, r)
+        rows.append([dx, label, s.state.n, float(r.max()), float(t[np.argmax(r)]), first_loud,
+                     float(np.mean(r[late])), msg[:60]])
+        lines.append(f"| {label} | {s.state.n} | {r.max():.2e} | {t[np.argmax(r)]:.1f} | "
+                     f"{first_loud:.1f} | {np.mean(r[late]):.2e} | {msg[:50]} |")
+    bar.close()
+    _write_csv(out / "liquid_mechanism_start.csv",
+               ["dx_m", "case", "particles", "max_rms_over_sqrt_gd", "t_max_s",
+                "first_above_1e-3_s", "mean_rms_last_5s", "outcome"], rows)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for label, _, _ in cases:
+        t, r = series[label]
+        ax.semilogy(t, np.maximum(r, 1e-7), label=label, lw=1)
+    ax.axhline(1e-3, color="k", ls=":", lw=0.8, label="0.1 % of sqrt(g d)")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("rms speed / sqrt(g d) (-)")
+    ax.set_title(f"Tank B at rest, default liquid, dx = {dx * 1000:g} mm")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "liquid_mechanism_start.png", dpi=120)
+    plt.close(fig)
+    return ["## The starting arrangement",
+            "",
+            f"The default liquid at rest, dx = {dx * 1000:g} mm, {duration:g} s, samples every "
+            "0.1 s: the mass-weighted rms speed over sqrt(g d), its largest value and when, the "
+            "first sample above 1e-3 (0.1 %), its mean over the last 5 s. Relaxed: the lattice "
+            "jittered by up to 5 % of dx, advanced 8 s with the velocities damped at 5/s, then "
+            "released at rest. Triangular: rows a sqrt(3)/2 apart, odd rows shifted by a/2. "
+            "Plot: `liquid_mechanism_start.png`.",
+            "",
+            "| start | particles | max rms / sqrt(g d) | at t (s) | first above 1e-3 (s) | "
+            "mean rms, last 5 s | outcome |",
+            "|---|---|---|---|---|---|---|", *lines, ""]
+
+
 PARTS = {"sweep": part_sweep, "integrator": part_integrator, "buckling": part_buckling,
-         "decay": part_decay}
+         "decay": part_decay, "start": part_start}
 
 
 def main(argv=None) -> None:

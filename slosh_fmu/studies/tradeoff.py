@@ -7,6 +7,8 @@ itself) and runs every point as a task of :func:`slosh_fmu.studies.sweep.run_swe
 family                  knob (equations of docs/theory.md)
 ======================  ==================================================================
 ``dx``                  particle spacing (eq. (14)); also the reference's own convergence
+``scheme``              the pair terms (``standard``, ``delta-sph``, ``delta-plus``,
+                        ``riemann``; eqs. (6), (7), (13), (80)-(82))
 ``kernel``              Gaussian k = 3 against Wendland C2 (eqs. (2), (3))
 ``h_over_dx``           smoothing length over spacing (eqs. (2)-(4))
 ``cfl``                 safety factor of the adaptive time step (eq. (39))
@@ -73,14 +75,15 @@ from ..scene.derive import sound_speed_terms, sph_config
 from ..scene.loader import load_scene
 from ..simulation.monolithic import MonolithicSolver, simulate_coupled
 from ..simulation.prescribed import motion_from_scene, simulate
+from ..sph.schemes import SCHEMES
 from ..sph.solver import SPHSolver
 from ..theory import linear
 from ..theory.references import linear_tank_for, sway_reference
 from .sweep import run_sweep, write_rows
 
 #: The SPH settings a point carries (the [sph] keys it overrides).
-SPH_KNOBS = ("dx", "kernel", "h_over_dx", "cfl", "sound_speed", "xsph", "artificial_viscosity",
-             "delta_sph")
+SPH_KNOBS = ("dx", "scheme", "kernel", "h_over_dx", "cfl", "sound_speed", "xsph",
+             "artificial_viscosity", "delta_sph")
 #: The leading CSV columns of a study.
 COLUMNS = ("point_id", "scene", "family", "label", "duration", "coupling", "H", "fidelity") + SPH_KNOBS + (
     "worst_rms_rel", "run_wall_s", "run_cpu_s", "realtime_factor", "success")
@@ -162,6 +165,7 @@ def make_study(scene_name: str, *, quick: bool = False, base_dx: float | None = 
     other_kernel = "wendland-c2" if base["kernel"] == "gaussian" else "gaussian"
     fam = {
         "dx": dxs,
+        "scheme": [v for v in SCHEMES if v != base["scheme"]],
         "kernel": [other_kernel],
         "h_over_dx": [1.1, 1.5, 1.8],
         "cfl": [0.1, 0.3, 0.4],
@@ -485,7 +489,7 @@ def recommend(rows, cost="run_wall_s", error="worst_rms_rel") -> dict:
 
 def settings_text(row) -> str:
     """A point's settings in one line (for the table)."""
-    parts = [f"dx={float(row['dx']):g}", str(row["kernel"]), f"h/dx={float(row['h_over_dx']):g}",
+    parts = [f"dx={float(row['dx']):g}", str(row["scheme"]), str(row["kernel"]), f"h/dx={float(row['h_over_dx']):g}",
              f"cfl={float(row['cfl']):g}",
              f"c0={float(row.get('c0') or row['sound_speed']):.3g}", f"xsph={float(row['xsph']):g}",
              f"AV={float(row['artificial_viscosity']):g}", f"δ={float(row['delta_sph']):g}"]
