@@ -7,7 +7,7 @@ possibly crashing entry, and an FMU unzipped into a fresh temporary folder by ev
 host process would recompile everything. Two locators replace it:
 
 - :class:`PackageCacheLocator`, for the package's own files: a per-user folder named after
-  the digest of every module of the package that holds numba code (the same digest is the
+  the digest of the modules its kernels are built from (the same digest is the
   freshness stamp), so that any edit of the compiled code recompiles all of it and every
   checkout or install of the same sources shares one compilation;
 - :class:`ContentCacheLocator`, for a bundled copy (``slosh_fmu_bundled_<version>_<hash>``,
@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import sys
 import time
@@ -121,14 +122,27 @@ class ContentCacheLocator(_nb_caching._CacheLocator):
 _PACKAGE_STAMP: list[str] = []
 
 
+#: The subpackages of the physics core: every module there enters the kernels' digest
+#: (compiled functions, and the constants and helpers they freeze in when compiled).
+CORE_SUBPACKAGES = ("sph", "mechanics")
+#: A module elsewhere enters the digest when it compiles a function itself.
+_COMPILES = re.compile(rb"(?m)^\s*@(nb|numba)\.(njit|jit|vectorize|guvectorize|stencil)\b"
+                       rb"|(nb|numba)\.(njit|jit)\(")
+
+
 def numba_sources_digest(root: Path) -> str:
-    """SHA-256 over the modules under ``root`` that hold numba code (their relative paths
-    and contents)."""
+    """SHA-256 over the modules under ``root`` that the compiled kernels are built from
+    (their relative paths and contents): every module of :data:`CORE_SUBPACKAGES` and any
+    other that compiles a function. Edits elsewhere (the command line, the studies, the
+    FMI layer) leave the compiled kernels valid."""
     digest = hashlib.sha256()
     for path in sorted(Path(root).rglob("*.py")):
+        if "__pycache__" in path.parts:
+            continue
+        rel = path.relative_to(root)
         data = path.read_bytes()
-        if b"numba" in data and "__pycache__" not in path.parts:
-            digest.update(path.relative_to(root).as_posix().encode() + b"\0" + data + b"\0")
+        if rel.parts[0] in CORE_SUBPACKAGES or _COMPILES.search(data):
+            digest.update(rel.as_posix().encode() + b"\0" + data + b"\0")
     return digest.hexdigest()
 
 
@@ -180,13 +194,13 @@ def _ensure_folder(top: Path, sub: Path | None = None) -> Path:
 
 class PackageCacheLocator(_nb_caching._CacheLocator):
     """numba cache locator for the kernels of this package's own files (not a bundle):
-    :func:`package_cache_dir` (a per-user folder named after the digest of every module
-    with numba code, which is also the freshness stamp), one subfolder per package
-    subfolder. An edit of any module with numba code recompiles every cached kernel, and
-    two checkouts or installs of the same sources share one compilation. When the
-    per-user folder cannot be written, the ``__pycache__`` folder beside the source
-    file (as numba's in-tree locator); files of other packages, or neither folder
-    writable, are left to numba's stock locators."""
+    :func:`package_cache_dir` (a per-user folder named after :func:`numba_sources_digest`,
+    which is also the freshness stamp), one subfolder per package subfolder. An edit of
+    any module the kernels are built from recompiles every cached kernel, and two
+    checkouts or installs of the same sources share one compilation. When the per-user
+    folder cannot be written, the ``__pycache__`` folder beside the source file (as
+    numba's in-tree locator); files of other packages, or neither folder writable, are
+    left to numba's stock locators."""
 
     _slosh_fmu_locator = True
 

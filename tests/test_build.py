@@ -172,8 +172,9 @@ def test_locator_is_installed_once_and_first():
 
 
 def test_package_locator_stamps_kernels_by_every_numba_module(tmp_path):
-    """An edit of any module with numba code (a callee the pair loop inlines) changes the
-    stamp of every cached kernel of the package, so none is loaded stale."""
+    """An edit of any module the kernels are built from (a callee the pair loop inlines,
+    a module outside the physics core that compiles a function) changes the stamp of
+    every cached kernel of the package, so none is loaded stale; other edits do not."""
     pkg = tmp_path / "slosh_fmu"
     shutil.copytree(ROOT / "slosh_fmu", pkg, ignore=shutil.ignore_patterns("__pycache__"))
     before = numba_sources_digest(pkg)
@@ -183,8 +184,13 @@ def test_package_locator_stamps_kernels_by_every_numba_module(tmp_path):
     assert numba_sources_digest(pkg) != before
     with open(pkg / "scene" / "model.py", "a") as f:                # no numba code there
         f.write("\n# an edit of the scene's dataclasses\n")
+    with open(pkg / "studies" / "tradeoff.py", "a") as f:           # imports numba, compiles nothing
+        f.write("\n# an edit of a study\n")
     (pkg / "sph" / "kernels.py").write_bytes((ROOT / "slosh_fmu" / "sph" / "kernels.py").read_bytes())
     assert numba_sources_digest(pkg) == before
+    with open(pkg / "scene" / "model.py", "a") as f:
+        f.write("\n@nb.njit(cache=True)\ndef _compiled():\n    return 1\n")
+    assert numba_sources_digest(pkg) != before
 
 
 def test_package_locator_takes_the_package_files_only(tmp_path, monkeypatch):
