@@ -136,6 +136,21 @@ def fit_decay(t, q, omega_guess=OMEGA1):
     return tuple(float(v) for v in popt), w_zc
 
 
+def windowed_decay(t, q, width: float = 10.0):
+    """:func:`fit_decay` over consecutive windows of ``width`` seconds: a list of
+    (t_start, t_end, zeta, omega) (the fitted damping ratio and frequency of each)."""
+    t = np.asarray(t)
+    q = np.asarray(q)
+    out = []
+    a = float(t[0])
+    while a + width <= t[-1] + 1e-9:
+        sel = (t >= a - 1e-9) & (t <= a + width + 1e-9)
+        (_, zeta, w, _), _ = fit_decay(t[sel] - a, q[sel])
+        out.append((a, a + width, zeta, w))
+        a += width
+    return out
+
+
 def compressible_omega1(c0: float, length=L, depth=D, g=G) -> float:
     """Mode 1's frequency for a barotropic liquid of sound speed c0 (linear theory:
     phi_tt = c0^2 lap phi - g phi_y, phi_tt + g phi_y = 0 at the surface, phi_y = 0 at

@@ -55,6 +55,7 @@ from liquid_common import (
     rms_speed,
     run_series,
     start_mode,
+    windowed_decay,
 )
 from tqdm import tqdm
 
@@ -156,6 +157,13 @@ def part_decay(out, names, dx, duration):
                      f"{100 * (w_zc / OMEGA1 - 1):+.2f} | {100 * zeta:.3f} | "
                      f"{'yes' if ok else 'no'} | {msg[:50]} |")
     bar.close()
+    windows, wlines = [], []
+    for name, (t, q) in curves.items():
+        for a, b, zeta, w in windowed_decay(t, q, 10.0):
+            windows.append([name, dx, a, b, zeta, w / OMEGA1 - 1])
+            wlines.append(f"| {name} | {a:g}-{b:g} | {100 * zeta:.3f} | {100 * (w / OMEGA1 - 1):+.2f} |")
+    _write_csv(out / f"liquid_schemes_decay_windows{TAG}.csv",
+               ["scheme", "dx_m", "t_start_s", "t_end_s", "damping_ratio", "freq_error_fit"], windows)
     _write_csv(out / f"liquid_schemes_decay{TAG}.csv",
                ["scheme", "dx_m", "t_end_s", "damping_ratio", "freq_error_fit",
                 "freq_error_zero_crossings", "compressible_theory_freq_error", "cpu_s", "outcome"], rows)
@@ -191,7 +199,12 @@ def part_decay(out, names, dx, duration):
             f"0.5 %, damping ratio at most 0.2 %. Plot: `liquid_schemes_decay{TAG}.png` (envelopes).", "",
             "| scheme | simulated (s) | frequency error, fit (%) | frequency error, zero crossings (%) | "
             "damping ratio (%) | meets the criterion | outcome |",
-            "|---|---|---|---|---|---|---|", *lines, ""]
+            "|---|---|---|---|---|---|---|", *lines, "",
+            "The same fit over 10 s windows (each window's own amplitude and phase): how the "
+            "damping and the frequency change as the run goes "
+            f"(`liquid_schemes_decay_windows{TAG}.csv`).", "",
+            "| scheme | window (s) | damping ratio (%) | frequency error (%) |",
+            "|---|---|---|---|", *wlines, ""]
 
 
 def _violent_scenes():
