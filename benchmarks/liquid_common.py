@@ -21,6 +21,7 @@ if str(ROOT) not in sys.path:
 
 from slosh_fmu.mechanics.frame import Kinematics  # noqa: E402
 from slosh_fmu.mechanics.motion import Rest  # noqa: E402
+from slosh_fmu.plots import plt  # noqa: E402
 from slosh_fmu.scene import Liquid, SPHSettings, Tank, sph_config  # noqa: E402
 from slosh_fmu.simulation.prescribed import advance_motion  # noqa: E402
 from slosh_fmu.sph.solver import SPHSolver  # noqa: E402
@@ -134,6 +135,23 @@ def fit_decay(t, q, omega_guess=OMEGA1):
             zc.append(t[i] + (t[i + 1] - t[i]) * q[i] / (q[i] - q[i + 1]))
     w_zc = math.pi * (len(zc) - 1) / (zc[-1] - zc[0]) if len(zc) > 2 else float("nan")
     return tuple(float(v) for v in popt), w_zc
+
+
+def save_rms_plot(path: Path, curves: dict, title: str) -> None:
+    """The rms speed over sqrt(g d) against time, one line per ``curves`` entry
+    (label -> (t, rms)), with the 0.1 % criterion; log scale."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for label, (t, r) in curves.items():
+        ax.semilogy(t, np.maximum(r, 1e-7), label=label, lw=1)
+    ax.axhline(1e-3, color="k", ls=":", lw=0.8, label="0.1 % of sqrt(g d)")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("rms speed / sqrt(g d) (-)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def windowed_decay(t, q, width: float = 10.0):

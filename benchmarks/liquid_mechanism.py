@@ -50,6 +50,7 @@ from liquid_common import (
     modal_amplitude,
     rms_speed,
     run_series,
+    save_rms_plot,
     start_mode,
 )
 from tqdm import tqdm
@@ -531,20 +532,8 @@ def part_start(out: Path, quick: bool) -> list[str]:
     _write_csv(out / "liquid_mechanism_start.csv",
                ["dx_m", "case", "particles", "max_rms_over_sqrt_gd", "t_max_s",
                 "first_above_1e-3_s", "mean_rms_last_5s", "outcome"], rows)
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for label, _, _ in cases:
-        t, r = series[label]
-        ax.semilogy(t, np.maximum(r, 1e-7), label=label, lw=1)
-    ax.axhline(1e-3, color="k", ls=":", lw=0.8, label="0.1 % of sqrt(g d)")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("rms speed / sqrt(g d) (-)")
-    ax.set_title(f"Tank B at rest, default liquid, dx = {dx * 1000:g} mm")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "liquid_mechanism_start.png", dpi=120)
-    plt.close(fig)
+    save_rms_plot(out / "liquid_mechanism_start.png", series,
+                  f"Tank B at rest, default liquid, dx = {dx * 1000:g} mm")
     return ["## The starting arrangement",
             "",
             f"The default liquid at rest, dx = {dx * 1000:g} mm, {duration:g} s, samples every "

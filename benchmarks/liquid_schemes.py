@@ -54,6 +54,7 @@ from liquid_common import (
     modal_amplitude,
     rms_speed,
     run_series,
+    save_rms_plot,
     start_mode,
     windowed_decay,
 )
@@ -118,19 +119,8 @@ def part_rest(out, names, dx, duration):
     _write_csv(out / f"liquid_schemes_rest{TAG}.csv",
                ["scheme", "dx_m", "t_end_s", "max_rms_over_sqrt_gd", "max_volume_drift",
                 "particles_lost", "max_density_error", "cpu_s", "outcome"], rows)
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4.3))
-    for name, (t, v) in curves.items():
-        ax.semilogy(t, np.maximum(v, 1e-7), label=name, lw=1)
-    ax.axhline(1e-3, color="k", ls="--", lw=0.8, label="0.1 % of sqrt(g d)")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("rms speed / sqrt(g d) (-)")
-    ax.set_title(f"tank B at rest, dx = {dx * 1000:g} mm")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / f"liquid_schemes_rest{TAG}.png", dpi=120)
-    plt.close(fig)
+    save_rms_plot(out / f"liquid_schemes_rest{TAG}.png", curves,
+                  f"tank B at rest, dx = {dx * 1000:g} mm")
     return ["## At rest", "",
             f"Tank B at rest, {duration:g} s, dx = {dx * 1000:g} mm, samples every 0.1 s. Criterion: "
             "rms speed at most 0.1 % of sqrt(g d) = 1.37 mm/s at every sample, no particle lost, "
