@@ -8,8 +8,8 @@ FMU's fidelity levels when more than 'sph' exists) and
 :func:`slosh_fmu.studies.sweep.run_sweep`,
 one numba thread per point, ``--workers`` points at a time.
 
-Shortened so that the whole study fits some 30-40 minutes on the shared 2-core machine
-(what each scene runs is printed and written into the results):
+Shortened so that the whole study fits some 10 minutes on 2 workers once the kernels are
+compiled (what each scene runs is printed and written into the results):
 
 - ``paper-a``: the whole 2 s, base dx = 40 mm, dx family 80 to 20 mm, adaptive step
   (the scene's fixed 2e-4 s would make the CFL knob void);
@@ -18,8 +18,7 @@ Shortened so that the whole study fits some 30-40 minutes on the shared 2-core m
 - ``paper-b`` (early case B, linear up to ~3 s): 2.5 s, base dx = 20 mm, dx 40 to 14 mm.
 
 The front is drawn on CPU time by default (``--cost cpu``): each point runs on one
-thread, and on the shared machine its wall time counts the waits for a core (up to 7x the
-CPU time in the results under benchmarks/results/tradeoff/).
+thread, and on a shared machine its wall time counts the waits for a core.
 
 Writes ``benchmarks/results/tradeoff/<scene>/`` (tradeoff.csv, pareto.png, tradeoff.md,
 series/) and ``benchmarks/results/tradeoff.md`` (every scene's recommendation table).
