@@ -11,7 +11,9 @@ Candidates (``[sph]`` settings, nothing else per scene; dx is the run's):
 - ``delta-sph-gaussian``: the renormalised diffusion with the Gaussian at h = 1.15 dx;
 - ``robust``: the ``delta-sph`` preset (slosh_fmu.scene.PRESETS);
 - ``robust-av``: ``robust`` with Monaghan's artificial viscosity 0.01;
-- ``riemann-delta``: ``riemann`` with the (standard, hydrostatic) density diffusion 0.1.
+- ``riemann-delta``: ``riemann`` with the (standard, hydrostatic) density diffusion 0.1;
+- ``robust-cfl0.3``, ``robust-cfl0.4``: ``robust`` with a longer step (CFL 0.3, 0.4 against
+  0.2; theory.md eq. (39)).
 
 Parts:
 
@@ -79,6 +81,8 @@ CANDIDATES = {
     "robust": {"preset": "robust"},
     "robust-av": {"preset": "robust", "artificial_viscosity": 0.01},
     "riemann-delta": {"preset": "clean", "scheme": "riemann", "artificial_viscosity": 0.0},
+    "robust-cfl0.3": {"preset": "robust", "cfl": 0.3},
+    "robust-cfl0.4": {"preset": "robust", "cfl": 0.4},
 }
 
 

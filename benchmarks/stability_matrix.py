@@ -20,7 +20,8 @@ spacing is set per condition (coarse, for the run time).
 
 The masters run with the tank-wall limit on H (``slosh_fmu.cosim.masters``, default; theory.md
 eq. (77)); ``--no-wall-limit`` reproduces the matrix without it; ``--wall-pressure field``
-runs every condition with the conservative wall field (``slosh_fmu.sph.wall_field``).
+runs every condition with the conservative wall field (``slosh_fmu.sph.wall_field``);
+``--cfl 0.3`` with a longer step (theory.md eq. (39)).
 
 A run is *unstable* when it stops (a step check fails in the liquid or the master cannot
 continue) or when its momentum balance or its error against the monolithic run is off by
@@ -207,6 +208,8 @@ def main(argv=None) -> None:
                     help="masters without the tank-wall limit on H")
     ap.add_argument("--wall-pressure", default=None, choices=("ghost", "field"),
                     help="override every condition's [sph] wall_pressure")
+    ap.add_argument("--cfl", type=float, default=None,
+                    help="override every condition's [sph] cfl (theory.md eq. (39))")
     ap.add_argument("--table-only", action="store_true",
                     help="rebuild the table from the CSV and the saved series, run nothing")
     ap.add_argument("--work", default="", help="folder for the FMUs and the runs' time series "
@@ -234,6 +237,8 @@ def main(argv=None) -> None:
                 p.setdefault(k, None)
             if args.wall_pressure:
                 p["sph"] = {**(p["sph"] or {}), "wall_pressure": args.wall_pressure}
+            if args.cfl is not None:
+                p["sph"] = {**(p["sph"] or {}), "cfl": args.cfl}
             p.update(point_id=pid, scheme=scheme, fmu_dir=fmu_dir, wall_limit=not args.no_wall_limit,
                      series=str((series_dir / f"{pid:04d}.csv").resolve()))
             points.append(p)
