@@ -20,12 +20,15 @@ free decay of mode 1 (5 mm, started from linear theory's velocity field). Four p
   and with other steps: the hydrostatic lattice (the default), the lattice with half the
   step, with the ``delta-plus`` shifting, a jittered lattice relaxed under a velocity
   damping (rate 5/s for 8 s, then released at rest), a triangular lattice: whether the
-  rest state's energy is the square lattice's rearrangement.
+  rest state's energy is the square lattice's rearrangement;
+- ``settling``: 60 s of free decay at 24 and 12 mm: the damping and frequency per 10 s
+  window against the liquid's mean height, the volume sum m/rho and the interior's kernel
+  sum over the evolved density.
 
 Writes benchmarks/results/liquid_mechanism.md, liquid_mechanism_*.csv and
 liquid_mechanism_*.png.
 
-    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay,start]
+    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay,start,settling]
                                           [--quick] [--out benchmarks/results]
 """
 
@@ -52,6 +55,7 @@ from liquid_common import (
     run_series,
     save_rms_plot,
     start_mode,
+    windowed_decay,
 )
 from tqdm import tqdm
 
@@ -548,8 +552,93 @@ def part_start(out: Path, quick: bool) -> list[str]:
             "|---|---|---|---|---|---|---|", *lines, ""]
 
 
+# ----------------------------------------------------------------------------- settling
+def kernel_sum_ratio(solver: SPHSolver) -> float:
+    """Mean over the interior particles (beyond r_s of the walls, the floor and the highest
+    particle) of the kernel sum sum_j m_j W_ij over the evolved density rho_i, over the
+    same ratio on the initial lattice (1 while the arrangement's geometry and the
+    continuity equation's densities agree; above 1 when the particles sit closer than
+    their densities say)."""
+    c, st = solver.cfg, solver.state
+    rs = c.support_radius
+    inner = np.where((st.x > rs) & (st.x < c.length - rs) & (st.y > rs)
+                     & (st.y < st.y.max() - rs))[0]
+    r = np.hypot(st.x[inner, None] - st.x[None, :], st.y[inner, None] - st.y[None, :])
+    q = r / c.h
+    t = np.clip(1.0 - 0.5 * q, 0.0, None)
+    w = 7.0 / (4.0 * math.pi * c.h * c.h) * t ** 4 * (2.0 * q + 1.0)     # Wendland C2, eq. (3)
+    return float(np.mean((w @ st.m) / st.rho[inner]))
+
+
+def part_settling(out: Path, quick: bool) -> list[str]:
+    dxs = (0.024,) if quick else (0.024, 0.012)
+    duration = 10.0 if quick else 60.0
+    every = 0.05
+    ratio_every = round(duration / 3 / every) * every     # the kernel sums' sample times
+    lines, wlines, rows, series = [], [], [], {}
+    bar = tqdm(total=duration * len(dxs), desc="settling", unit="s sim")
+    for dx in dxs:
+        s = make_solver(dx, {})
+        if s.cfg.kernel != "wendland-c2":
+            raise SystemExit("the settling part measures the default liquid's Wendland C2 kernel sums")
+        start_mode(s, 0.005)
+        base = kernel_sum_ratio(s)
+        y0 = float(np.mean(s.state.y))
+        ratios = {0.0: 1.0}
+
+        def sample(sv):
+            k = round(sv.time / ratio_every)
+            if k > 0 and abs(sv.time - k * ratio_every) < 1e-6:
+                ratios[round(sv.time, 6)] = kernel_sum_ratio(sv) / base
+            return modal_amplitude(sv), float(np.mean(sv.state.y)), sv.volume()
+
+        t, r, msg, cpu = run_series(s, duration, every, sample, bar)
+        q, ym, vol = r[:, 0], r[:, 1], r[:, 2]
+        series[dx] = (t, (ym - y0) * 1000.0)
+        for a, b, zeta, w in windowed_decay(t, q, duration / 6):
+            sel = (t >= a) & (t <= b)
+            wlines.append(f"| {dx * 1000:g} | {a:g}-{b:g} | {100 * zeta:.3f} | "
+                          f"{100 * (w / OMEGA1 - 1):+.2f} | {1000 * (np.mean(ym[sel]) - y0):+.2f} |")
+            rows.append([dx, a, b, zeta, w / OMEGA1 - 1, float(np.mean(ym[sel]) - y0)])
+        for tk, ratio in sorted(ratios.items()):
+            i = int(np.argmin(np.abs(t - tk)))
+            lines.append(f"| {dx * 1000:g} | {tk:g} | {1000 * (ym[i] - y0):+.2f} | "
+                         f"{vol[i] / vol[0] - 1:+.1e} | {ratio:.4f} |")
+    bar.close()
+    _write_csv(out / "liquid_mechanism_settling.csv",
+               ["dx_m", "t_start_s", "t_end_s", "damping_ratio", "freq_error_fit",
+                "mean_height_change_m"], rows)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    for dx, (t, dy) in series.items():
+        ax.plot(t, dy, label=f"dx = {dx * 1000:g} mm", lw=1)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("mean particle height change (mm)")
+    ax.set_title("Free decay of mode 1, tank B, default liquid: the liquid settles")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "liquid_mechanism_settling.png", dpi=120)
+    plt.close(fig)
+    return ["## The liquid settles as its arrangement disorders",
+            "",
+            f"The default liquid, 5 mm of mode 1, {duration:g} s, samples every {every:g} s. Per "
+            f"window of {duration / 6:g} s: the damping ratio and frequency error of the fit "
+            "A exp(-zeta omega t) sin(omega t + p), and the mean particle height's change from "
+            "t = 0 (the liquid's centre of mass). At a few times: that change, the drift of the "
+            "volume sum m/rho, and the interior particles' kernel sum sum_j m_j W_ij over their "
+            "evolved density rho_i, relative to the initial lattice's (above 1: the particles "
+            "sit closer than the continuity equation's densities say). Plot: "
+            "`liquid_mechanism_settling.png`.",
+            "",
+            "| dx (mm) | window (s) | damping ratio (%) | frequency error (%) | mean height change (mm) |",
+            "|---|---|---|---|---|", *wlines, "",
+            "| dx (mm) | t (s) | mean height change (mm) | volume sum m/rho drift | kernel sum / density, relative |",
+            "|---|---|---|---|---|", *lines, ""]
+
+
 PARTS = {"sweep": part_sweep, "integrator": part_integrator, "buckling": part_buckling,
-         "decay": part_decay, "start": part_start}
+         "decay": part_decay, "start": part_start, "settling": part_settling}
 
 
 def main(argv=None) -> None:
