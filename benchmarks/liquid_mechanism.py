@@ -570,6 +570,17 @@ def kernel_sum_ratio(solver: SPHSolver) -> float:
     return float(np.mean((w @ st.m) / st.rho[inner]))
 
 
+SETTLING_VARIANTS = [
+    ("the default (delta-sph, delta 0.1)", {}),
+    ("delta 0.05", {"delta_sph": 0.05}),
+    ("delta 0.2", {"delta_sph": 0.2}),
+    ("c0 x 2", {"sound_speed": 20.0 * SQRT_GD}),
+    ("c0 x 4", {"sound_speed": 40.0 * SQRT_GD}),
+    ("clean (standard diffusion, AV 0.01)", {"preset": "clean"}),
+    ("clean, delta 0 (no diffusion)", {"preset": "clean", "delta_sph": 0.0}),
+]
+
+
 def part_settling(out: Path, quick: bool) -> list[str]:
     dxs = (0.024,) if quick else (0.024, 0.012)
     duration = 10.0 if quick else 60.0
@@ -608,6 +619,16 @@ def part_settling(out: Path, quick: bool) -> list[str]:
     _write_csv(out / "liquid_mechanism_settling.csv",
                ["dx_m", "t_start_s", "t_end_s", "damping_ratio", "freq_error_fit",
                 "mean_height_change_m"], rows)
+    # what sets the rate: the density diffusion's coefficient and the sound speed
+    vdur = 5.0 if quick else 20.0
+    vlines = []
+    for label, sph in SETTLING_VARIANTS:
+        s = make_solver(0.024, sph)
+        start_mode(s, 0.005)
+        y0 = float(np.mean(s.state.y))
+        t, ym, msg, cpu = run_series(s, vdur, 0.5, lambda sv: float(np.mean(sv.state.y)))
+        vlines.append(f"| {label} | {s.cfg.c0:.1f} | {t[-1]:g} | {1000 * (ym[-1] - y0):+.2f} | "
+                      f"{msg[:50]} |")
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7.0, 4.2))
     for dx, (t, dy) in series.items():
@@ -634,7 +655,11 @@ def part_settling(out: Path, quick: bool) -> list[str]:
             "| dx (mm) | window (s) | damping ratio (%) | frequency error (%) | mean height change (mm) |",
             "|---|---|---|---|---|", *wlines, "",
             "| dx (mm) | t (s) | mean height change (mm) | volume sum m/rho drift | kernel sum / density, relative |",
-            "|---|---|---|---|---|", *lines, ""]
+            "|---|---|---|---|---|", *lines, "",
+            f"What sets the rate: the same start at 24 mm, {vdur:g} s, one setting changed; the mean "
+            "particle height's change at the end.", "",
+            "| case | c0 (m/s) | simulated (s) | mean height change (mm) | outcome |",
+            "|---|---|---|---|---|", *vlines, ""]
 
 
 PARTS = {"sweep": part_sweep, "integrator": part_integrator, "buckling": part_buckling,
