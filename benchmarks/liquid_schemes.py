@@ -13,7 +13,8 @@ Candidates (``[sph]`` settings, nothing else per scene; dx is the run's):
 - ``robust-av``: ``robust`` with Monaghan's artificial viscosity 0.01;
 - ``riemann-delta``: ``riemann`` with the (standard, hydrostatic) density diffusion 0.1;
 - ``robust-cfl0.3``, ``robust-cfl0.4``: ``robust`` with a longer step (CFL 0.3, 0.4 against
-  0.2; theory.md eq. (39)).
+  0.2; theory.md eq. (39));
+- ``robust-c0x2``: ``robust`` at twice the still tank's automatic sound speed (20 sqrt(g d)).
 
 Parts:
 
@@ -83,6 +84,7 @@ CANDIDATES = {
     "riemann-delta": {"preset": "clean", "scheme": "riemann", "artificial_viscosity": 0.0},
     "robust-cfl0.3": {"preset": "robust", "cfl": 0.3},
     "robust-cfl0.4": {"preset": "robust", "cfl": 0.4},
+    "robust-c0x2": {"preset": "robust", "sound_speed": 20.0 * SQRT_GD},
 }
 
 
