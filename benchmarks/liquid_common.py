@@ -137,6 +137,20 @@ def fit_decay(t, q, omega_guess=OMEGA1):
     return tuple(float(v) for v in popt), w_zc
 
 
+def finish_plot(fig, ax, path: Path, xlabel: str, ylabel: str, title: str,
+                legend_size: float = 7) -> None:
+    """Label, grid and legend one axes, then write the figure to ``path`` (PNG, 120 dpi)
+    and close it."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=legend_size)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def save_rms_plot(path: Path, curves: dict, title: str) -> None:
     """The rms speed over sqrt(g d) against time, one line per ``curves`` entry
     (label -> (t, rms)), with the 0.1 % criterion; log scale."""
@@ -144,14 +158,7 @@ def save_rms_plot(path: Path, curves: dict, title: str) -> None:
     for label, (t, r) in curves.items():
         ax.semilogy(t, np.maximum(r, 1e-7), label=label, lw=1)
     ax.axhline(1e-3, color="k", ls=":", lw=0.8, label="0.1 % of sqrt(g d)")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("rms speed / sqrt(g d) (-)")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    finish_plot(fig, ax, path, "time t (s)", "rms speed / sqrt(g d) (-)", title)
 
 
 def windowed_decay(t, q, width: float = 10.0):

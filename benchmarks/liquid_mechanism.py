@@ -46,6 +46,7 @@ from liquid_common import (
     SQRT_GD,
     D,
     compressible_omega1,
+    finish_plot,
     fit_decay,
     growth_rate,
     kdk_growth,
@@ -629,18 +630,12 @@ def part_settling(out: Path, quick: bool) -> list[str]:
         t, ym, msg, cpu = run_series(s, vdur, 0.5, lambda sv: float(np.mean(sv.state.y)))
         vlines.append(f"| {label} | {s.cfg.c0:.1f} | {t[-1]:g} | {1000 * (ym[-1] - y0):+.2f} | "
                       f"{msg[:50]} |")
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    fig, ax = _plt().subplots(figsize=(7.0, 4.2))
     for dx, (t, dy) in series.items():
         ax.plot(t, dy, label=f"dx = {dx * 1000:g} mm", lw=1)
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("mean particle height change (mm)")
-    ax.set_title("Free decay of mode 1, tank B, default liquid: the liquid settles")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "liquid_mechanism_settling.png", dpi=120)
-    plt.close(fig)
+    finish_plot(fig, ax, out / "liquid_mechanism_settling.png", "time t (s)",
+                "mean particle height change (mm)",
+                "Free decay of mode 1, tank B, default liquid: the liquid settles", 8)
     return ["## The liquid settles as its arrangement disorders",
             "",
             f"The default liquid, 5 mm of mode 1, {duration:g} s, samples every {every:g} s. Per "

@@ -4,9 +4,8 @@ scheme adds with no-slip and free-slip walls against the boundary-layer estimate
 Tank B (L = 0.96 m, d = 0.192 m) starts flat with 5 mm of mode 1's velocity field
 (liquid_common.start_mode); the modal amplitude is fitted by A exp(-zeta omega t)
 sin(omega t + p). For each kinematic viscosity nu the run's damping ratio less the
-inviscid run's with the same walls and dx (the scheme's own numerical damping; the no-slip
-mirror also enters the continuity equation, so each wall kind has its own) is compared with linear
-theory's viscous damping of the mode:
+inviscid run's with the same walls and dx (the scheme's own numerical damping) is compared
+with linear theory's viscous damping of the mode:
 
 - the Stokes boundary layers on the floor and the end walls (no-slip walls only),
   docs/tld.md eq. (T7), proportional to sqrt(nu);
@@ -29,7 +28,18 @@ import math
 from pathlib import Path
 
 import numpy as np
-from liquid_common import H_TANK, OMEGA1, D, L, fit_decay, modal_amplitude, run_series, start_mode
+from liquid_common import (
+    H_TANK,
+    OMEGA1,
+    D,
+    L,
+    finish_plot,
+    fit_decay,
+    modal_amplitude,
+    plt,
+    run_series,
+    start_mode,
+)
 from tqdm import tqdm
 
 from slosh_fmu.scene import Liquid, SPHSettings, Tank, sph_config
@@ -113,9 +123,6 @@ def main(argv=None) -> None:
         for row in rows:
             f.write(",".join(str(v) for v in row) + "\n")
     (out / "liquid_viscous.md").write_text("\n".join(lines) + "\n")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.3))
     per = 2 * math.pi / OMEGA1
     for r in runs:
@@ -129,14 +136,9 @@ def main(argv=None) -> None:
             base = _base(runs, r)
             ax.plot(r["t"], np.exp(-(th + base["zeta"]) * OMEGA1 * (r["t"] - r["t"][k])), "k:",
                     lw=0.6)
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("mode-1 amplitude / amplitude after one period (-)")
-    ax.set_title("free decay with viscosity (dotted: inviscid run's damping + theory)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(out / "liquid_viscous.png", dpi=120)
-    plt.close(fig)
+    finish_plot(fig, ax, out / "liquid_viscous.png", "time t (s)",
+                "mode-1 amplitude / amplitude after one period (-)",
+                "free decay with viscosity (dotted: inviscid run's damping + theory)", 6)
     print("\n".join(lines))
 
 

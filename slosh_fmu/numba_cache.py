@@ -225,7 +225,8 @@ class PackageCacheLocator(_nb_caching._CacheLocator):
             return None
         folders = [path.parent / "__pycache__"]
         try:
-            folders.insert(0, _ensure_folder(package_cache_dir(), path.parent.relative_to(PACKAGE_DIR)))
+            sub = path.parent.relative_to(PACKAGE_DIR)
+            folders.insert(0, _ensure_folder(package_cache_dir(), sub))
         except OSError:
             pass
         for folder in folders:

@@ -7,7 +7,6 @@ import dataclasses
 import math
 import warnings
 
-import numpy as np
 import pytest
 
 from slosh_fmu.errors import SimulationDiverged, SoundSpeedWarning

@@ -489,8 +489,8 @@ def recommend(rows, cost="run_wall_s", error="worst_rms_rel") -> dict:
 
 def settings_text(row) -> str:
     """A point's settings in one line (for the table)."""
-    parts = [f"dx={float(row['dx']):g}", str(row["scheme"]), str(row["kernel"]), f"h/dx={float(row['h_over_dx']):g}",
-             f"cfl={float(row['cfl']):g}",
+    parts = [f"dx={float(row['dx']):g}", str(row["scheme"]), str(row["kernel"]),
+             f"h/dx={float(row['h_over_dx']):g}", f"cfl={float(row['cfl']):g}",
              f"c0={float(row.get('c0') or row['sound_speed']):.3g}", f"xsph={float(row['xsph']):g}",
              f"AV={float(row['artificial_viscosity']):g}", f"δ={float(row['delta_sph']):g}"]
     if row.get("coupling") not in (None, "", "prescribed", "monolithic"):
