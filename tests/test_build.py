@@ -171,7 +171,7 @@ def test_locator_is_installed_once_and_first():
     assert classes is caching.CacheImpl._locator_classes
 
 
-def test_package_locator_stamps_kernels_by_every_numba_module(tmp_path):
+def test_package_digest_covers_the_modules_the_kernels_are_built_from(tmp_path):
     """An edit of any module the kernels are built from (a callee the pair loop inlines,
     a module outside the physics core that compiles a function) changes the stamp of
     every cached kernel of the package, so none is loaded stale; other edits do not."""
