@@ -306,14 +306,18 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
     """
     mu = pp[5]
     n = x.shape[0]
-    # the ghosts' free-slip velocities for the inviscid terms, the no-slip ones (the same
-    # slots, made by the no-slip mirror) for the viscous operator
+    # the ghosts' free-slip velocities for the inviscid terms, the no-slip ones for the
+    # viscous operator: each wall ghost's tangential component reversed too (side walls vy,
+    # floor and lid vx; corner images are -v either way), written here from theory.md §3
+    # apart from the package's viscous_slot_velocities
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, False, _ghost_params(pp, wall_table))
+        x, y, vx, vy, rho, m, length, height, _ghost_params(pp, wall_table))
     vxv, vyv = vxs, vys
     if noslip and mu > 0.0:
-        vxv, vyv = slots_in_cell_order(x, y, vx, vy, rho, m, length, height, True,
-                                       _ghost_params(pp, wall_table))[5:7]
+        code = np.zeros(order.shape[0], np.int64)
+        code[order >= n] = gcode[order[order >= n] - n]
+        vxv = np.where(code == 2, -vxs, vxs)
+        vyv = np.where(code == 1, -vys, vys)
         if pp[18] == 1:
             vxs, vys = vxv, vyv
     nt = n + ng

@@ -5,46 +5,63 @@ import pytest
 
 from slosh_fmu.sph.eos import density, pressure
 from slosh_fmu.sph.ghosts import count_ghosts, ghost_velocity_gradient, make_ghosts, wall_guard
+from slosh_fmu.sph.pair_loop import viscous_slot_velocities
 
 L, H, RS = 1.0, 0.5, 0.06
 RHO0, C0, G = 1000.0, 20.0, 9.81
 
 
-def ghosts_of(x, y, vx, vy, noslip, gxb=0.0, gyb=-G):
+def ghosts_of(x, y, vx, vy, gxb=0.0, gyb=-G):
     x, y, vx, vy = (np.array(a, dtype=float) for a in (x, y, vx, vy))
     rho = np.full(x.size, 1001.0)
     p = np.array([pressure(r, RHO0, C0) for r in rho])
     m = np.full(x.size, 0.5)
     n = count_ghosts(x, y, L, H, RS, True)
-    return make_ghosts(x, y, vx, vy, rho, p, m, L, H, RS, True, noslip, gxb, gyb, RHO0, C0, n), p
+    return make_ghosts(x, y, vx, vy, rho, p, m, L, H, RS, True, gxb, gyb, RHO0, C0, n), p
+
+
+def viscous_velocities(vx, vy, gvx, gvy, code, noslip):
+    """The viscous operator's velocities of one fluid particle (slot 0) and its ghosts
+    (slots 1...), by :func:`viscous_slot_velocities`."""
+    vxs = np.concatenate([[vx], gvx])
+    vys = np.concatenate([[vy], gvy])
+    order = np.arange(vxs.size)
+    return viscous_slot_velocities(vxs, vys, order, 1, code, noslip)
 
 
 @pytest.mark.parametrize("noslip", [False, True])
 def test_side_wall_mirror_and_velocities(noslip):
-    (gx, gy, gvx, gvy, gp, grho, gm, par, code), p = ghosts_of([0.02], [0.3], [0.3], [0.7], noslip)
+    (gx, gy, gvx, gvy, gp, grho, gm, par, code), p = ghosts_of([0.02], [0.3], [0.3], [0.7])
     assert gx.size == 1 and gx[0] == -0.02 and gy[0] == 0.3 and code[0] == 1
-    assert gvx[0] == -0.3  # normal component reversed
-    assert gvy[0] == (-0.7 if noslip else 0.7)  # tangential kept (free-slip) or reversed
+    assert gvx[0] == -0.3 and gvy[0] == 0.7  # the mirror: normal reversed, tangential kept
+    vxv, vyv = viscous_velocities(0.3, 0.7, gvx, gvy, code, noslip)
+    assert (vxv[0], vyv[0]) == (0.3, 0.7)  # the fluid particle as it is
+    assert vxv[1] == -0.3  # normal component reversed
+    assert vyv[1] == (-0.7 if noslip else 0.7)  # tangential kept (free-slip) or reversed
     assert gp[0] == p[0]  # side wall: g'.n = 0, no hydrostatic correction
     assert gm[0] == 0.5
 
 
-def test_corner_ghost_and_hydrostatic_floor_pressure():
-    (gx, gy, gvx, gvy, gp, grho, gm, par, code), p = ghosts_of([0.01], [0.02], [0.3], [0.7], False)
+@pytest.mark.parametrize("noslip", [False, True])
+def test_corner_ghost_and_hydrostatic_floor_pressure(noslip):
+    (gx, gy, gvx, gvy, gp, grho, gm, par, code), p = ghosts_of([0.01], [0.02], [0.3], [0.7])
     assert sorted(code.tolist()) == [1, 2, 3]
     k = int(np.nonzero(code == 3)[0][0])
     assert (gx[k], gy[k]) == (-0.01, -0.02)
-    assert (gvx[k], gvy[k]) == (-0.3, -0.7)  # corner ghost: -v for either wall type
+    vxv, vyv = viscous_velocities(0.3, 0.7, gvx, gvy, code, noslip)
+    assert (gvx[k], gvy[k]) == (vxv[k + 1], vyv[k + 1]) == (-0.3, -0.7)  # corner: -v either way
     f = int(np.nonzero(code == 2)[0][0])
+    assert (gvx[f], gvy[f]) == (0.3, -0.7)  # floor mirror: normal reversed
+    assert (vxv[f + 1], vyv[f + 1]) == ((-0.3 if noslip else 0.3), -0.7)
     # hydrostatic mirror: p_g = p_a + 2 rho_a g delta (floor, g' = -g e_y)
     assert gp[f] == pytest.approx(p[0] + 2 * 1001.0 * G * 0.02, rel=1e-14)
     assert grho[f] == pytest.approx(density(gp[f], RHO0, C0), rel=1e-14)
 
 
 def test_lid_ghosts_only_near_the_lid():
-    (gx, *_), _ = ghosts_of([0.5], [H - 0.01], [0.0], [0.0], False)
+    (gx, *_), _ = ghosts_of([0.5], [H - 0.01], [0.0], [0.0])
     assert gx.size == 1
-    (gx, *_), _ = ghosts_of([0.5], [0.3], [0.0], [0.0], False)
+    (gx, *_), _ = ghosts_of([0.5], [0.3], [0.0], [0.0])
     assert gx.size == 0
 
 

@@ -68,8 +68,11 @@ def _put(k, gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode, x, y, vx, vy, p, m, 
 
 
 @nb.njit(cache=True)
-def make_ghosts(x, y, vx, vy, rho, p, m, length, height, rs, lid, noslip, gxb, gyb, rho0, c0, n_ghost):
-    """Build the mirror ghosts of theory.md §3 for the fluid particles (tank coordinates).
+def make_ghosts(x, y, vx, vy, rho, p, m, length, height, rs, lid, gxb, gyb, rho0, c0, n_ghost):
+    """Build the mirror ghosts of theory.md §3 for the fluid particles (tank coordinates),
+    with the free-slip mirror velocity (the normal component reversed: impermeable walls);
+    the no-slip image the viscous operator takes is
+    :func:`slosh_fmu.sph.pair_loop.viscous_slot_velocities`'s.
 
     ``gxb, gyb``: gravity in body components. Returns arrays
     (x, y, vx, vy, p, rho, m, parent, code) of length ``n_ghost`` (from :func:`count_ghosts`).
@@ -103,9 +106,8 @@ def make_ghosts(x, y, vx, vy, rho, p, m, length, height, rs, lid, noslip, gxb, g
             else:
                 mx = 2.0 * length - xi
                 dpx = two_rho * (length - xi) * gxb
-            svy = -vy[i] if noslip else vy[i]
             _put(k, gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode,
-                 mx, yi, -vx[i], svy, p[i] + dpx, m[i], i, 1, rho0, c0)
+                 mx, yi, -vx[i], vy[i], p[i] + dpx, m[i], i, 1, rho0, c0)
             k += 1
             # corner ghosts with the floor or the lid
             for end in range(2):
@@ -134,9 +136,8 @@ def make_ghosts(x, y, vx, vy, rho, p, m, length, height, rs, lid, noslip, gxb, g
             else:
                 my = 2.0 * height - yi
                 dpy = two_rho * (height - yi) * gyb
-            svx = -vx[i] if noslip else vx[i]
             _put(k, gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode,
-                 xi, my, svx, -vy[i], p[i] + dpy, m[i], i, 2, rho0, c0)
+                 xi, my, vx[i], -vy[i], p[i] + dpy, m[i], i, 2, rho0, c0)
             k += 1
     return gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode
 

@@ -159,10 +159,12 @@ def tait_pressures(rho, rho0, c0, out):
 
 
 @nb.njit(cache=True)
-def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, noslip, pp):
-    """Fluid particles and their mirror ghosts (theory.md §3) in one cell-ordered slot array:
-    Tait pressures (eq. 12), the ghosts (the lid's only near the lid), one cell sort, and
-    every slot's position, velocity, density, pressure and mass gathered in cell order.
+def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, pp):
+    """Fluid particles and their mirror ghosts (theory.md §3, with the free-slip mirror
+    velocity; :func:`viscous_slot_velocities` makes the no-slip one) in one cell-ordered
+    slot array: Tait pressures (eq. 12), the ghosts (the lid's only near the lid), one cell
+    sort, and every slot's position, velocity, density, pressure and mass gathered in cell
+    order.
     Returns (n_ghost, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode):
     slot k holds particle order[k] (ghost order[k] - n when order[k] >= n)."""
     kernel, h, rs, c0, rho0, mu, alpha, delta, gxb, gyb, xmin, ymin, cell, ncx, ncy = _core(pp)
@@ -171,8 +173,7 @@ def slots_in_cell_order(x, y, vx, vy, rho, m, length, height, noslip, pp):
     tait_pressures(rho, rho0, c0, p)
     ng = count_ghosts(x, y, length, height, rs, True)
     gx, gy, gvx, gvy, gp, grho, gm, gparent, gcode = make_ghosts(
-        x, y, vx, vy, rho, p, m, length, height, rs, True, noslip, gxb, gyb,
-        rho0, c0, ng)
+        x, y, vx, vy, rho, p, m, length, height, rs, True, gxb, gyb, rho0, c0, ng)
     nt = n + ng
     ax_ = np.empty(nt)
     ay_ = np.empty(nt)
@@ -1153,7 +1154,7 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     # the ghosts' velocities: the free-slip mirror (impermeable walls) in the continuity,
     # artificial-viscosity and Riemann terms; the no-slip mirror in the viscous operator
     ng, order, start, xs, ys, vxs, vys, rhos, ps, ms, ghost, gparent, gcode = slots_in_cell_order(
-        x, y, vx, vy, rho, m, length, height, False, _ghost_params(pp, wall_table))
+        x, y, vx, vy, rho, m, length, height, _ghost_params(pp, wall_table))
     vxv, vyv = viscous_slot_velocities(vxs, vys, order, n, gcode, noslip and mu > 0.0)
     if mu > 0.0 and pp[18] == 1:   # the laplacian viscosity acts in the interaction pass
         vxs = vxv
