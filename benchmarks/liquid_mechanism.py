@@ -40,6 +40,7 @@ import math
 import time
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 from liquid_common import (
     OMEGA1,
@@ -63,6 +64,7 @@ from tqdm import tqdm
 from slosh_fmu.mechanics.frame import Kinematics
 from slosh_fmu.sph.eos import density
 from slosh_fmu.sph.ghosts import wall_guard
+from slosh_fmu.sph.kernels import w as kernel_w
 from slosh_fmu.sph.pair_loop import evaluate
 from slosh_fmu.sph.solver import ParticleState, SPHSolver
 
@@ -554,6 +556,16 @@ def part_start(out: Path, quick: bool) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- settling
+@nb.njit
+def _kernel_sums(xi, yi, x, y, m, kind, h):
+    """sum_b m_b W(|r_a - r_b|, h) at each point (xi, yi)[a] over the particles (x, y, m)."""
+    out = np.zeros(xi.shape[0])
+    for a in range(xi.shape[0]):
+        for b in range(x.shape[0]):
+            out[a] += m[b] * kernel_w(kind, math.hypot(xi[a] - x[b], yi[a] - y[b]), h)
+    return out
+
+
 def kernel_sum_ratio(solver: SPHSolver) -> float:
     """Mean over the interior particles (beyond r_s of the walls, the floor and the highest
     particle) of the kernel sum sum_j m_j W_ij over the evolved density rho_i, over the
@@ -564,11 +576,8 @@ def kernel_sum_ratio(solver: SPHSolver) -> float:
     rs = c.support_radius
     inner = np.where((st.x > rs) & (st.x < c.length - rs) & (st.y > rs)
                      & (st.y < st.y.max() - rs))[0]
-    r = np.hypot(st.x[inner, None] - st.x[None, :], st.y[inner, None] - st.y[None, :])
-    q = r / c.h
-    t = np.clip(1.0 - 0.5 * q, 0.0, None)
-    w = 7.0 / (4.0 * math.pi * c.h * c.h) * t ** 4 * (2.0 * q + 1.0)     # Wendland C2, eq. (3)
-    return float(np.mean((w @ st.m) / st.rho[inner]))
+    sums = _kernel_sums(st.x[inner], st.y[inner], st.x, st.y, st.m, c.kernel_id, c.h)
+    return float(np.mean(sums / st.rho[inner]))
 
 
 SETTLING_VARIANTS = [
@@ -591,8 +600,6 @@ def part_settling(out: Path, quick: bool) -> list[str]:
     bar = tqdm(total=duration * len(dxs), desc="settling", unit="s sim")
     for dx in dxs:
         s = make_solver(dx, {})
-        if s.cfg.kernel != "wendland-c2":
-            raise SystemExit("the settling part measures the default liquid's Wendland C2 kernel sums")
         start_mode(s, 0.005)
         base = kernel_sum_ratio(s)
         y0 = float(np.mean(s.state.y))
