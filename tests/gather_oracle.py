@@ -16,12 +16,11 @@ import math
 import numba as nb
 import numpy as np
 
+from slosh_fmu.sph.hydrostatic import apparent_gravity, pair_frame
 from slosh_fmu.sph.kernels import dwdr, w_and_dwdr, w_and_f
 from slosh_fmu.sph.neighbours import cell_of
 from slosh_fmu.sph.pair_loop import (
-    _apparent,
     _core,
-    _frame,
     _ghost_params,
     _scatter_scheme,
     scheme_gradients,
@@ -35,8 +34,23 @@ from slosh_fmu.sph.wall_field import add_wall_field
 
 
 @nb.njit(cache=True)
+def hydro_difference(xa, ya, rho_a, xb, yb, rho_b, rx, ry, fr, rho0, c0):
+    """rho_H(a) - rho_H(b) by the trapezoidal rule on d rho_H = rho / c(rho)^2 b . dr
+    (theory.md eq. (85)), with c(rho)^2 = c0^2 (rho / rho0)^6 and b at each end."""
+    tot = 0.0
+    for xp, yp, rp in ((xa, ya, rho_a), (xb, yb, rho_b)):
+        if fr[6]:
+            bx, by = apparent_gravity(fr[0], fr[1], fr[2], fr[3], fr[4], fr[5], xp, yp)
+        else:
+            bx = fr[0]
+            by = fr[1]
+        tot += 0.5 * rp / (c0 * c0 * (rp / rho0) ** 6) * (bx * rx + by * ry)
+    return tot
+
+
+@nb.njit(cache=True)
 def renorm_gather(xs, ys, rhod, vol, ghost, start, kernel, h, rs, xmin, ymin, cell, ncx, ncy,
-                  inv_w0, out):
+                  inv_w0, fr, rho0, c0, out):
     """The reference of the symmetric pass: every fluid slot sums over all its
     neighbours (each pair from both sides); the same sums to round-off."""
     inv = 1.0 / cell
@@ -60,7 +74,9 @@ def renorm_gather(xs, ys, rhod, vol, ghost, start, kernel, h, rs, xmin, ymin, ce
                     vj = vol[j]
                     gx = rx * f
                     gy = ry * f
-                    dr = rhod[j] - rhod[i]
+                    # the departure from the hydrostatic profile, eq. (85), written out
+                    dr = rhod[j] - rhod[i] + hydro_difference(xi, yi, rhod[i], xs[j], ys[j],
+                                                              rhod[j], rx, ry, fr, rho0, c0)
                     sw = _shift_weight(wv, inv_w0)
                     out[i, 0] -= vj * f * rx * rx
                     out[i, 1] -= vj * f * rx * ry
@@ -80,7 +96,7 @@ def _renorm_pass(xs, ys, rhod, vol, ghost, start, pp):
     acc = np.zeros((xs.shape[0], NACC))
     inv_w0 = 1.0 / pp[19] if pp[19] > 0.0 else 0.0
     renorm_gather(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[10], pp[11],
-                  pp[12], pp[13], pp[14], inv_w0, acc)
+                  pp[12], pp[13], pp[14], inv_w0, pair_frame(pp), pp[4], pp[3], acc)
     return acc
 
 
@@ -164,7 +180,7 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
     renorm = pp[15] == 1
     use_riemann = pp[16] != 0
     eta = pp[17]
-    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    b0x, b0y, om, al, cmx, cmy, rot = pair_frame(pp)
     rhod, pd, grd = xt
     n = xs.shape[0]
     inv = 1.0 / cell
@@ -253,14 +269,17 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
                     drho += mj * (dvx * gx + dvy * gy)
                     vj = mj / rhoj
                     if rot:
-                        bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
+                        bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
                                            0.5 * (yi + ys[j]))
                     else:
                         bx = b0x
                         by = b0y
                     if use_delta:
                         if renorm:
-                            drho_h = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                            drho_h = (hydro_difference(xi, yi, rhod[i], xs[j], ys[j], rhod[j],
+                                                       rx, ry, pair_frame(pp), rho0, c0)
+                                      + 0.5 * ((grd[i, 0] + grd[j, 0]) * rx
+                                               + (grd[i, 1] + grd[j, 1]) * ry))
                         else:
                             drho_h = hydro * (bx * rx + by * ry)
                         drho += dcoef * vj * (rhod[i] - rhod[j] - drho_h) * (rx * gx + ry * gy) / r2
@@ -322,7 +341,7 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
             vxs, vys = vxv, vyv
     nt = n + ng
     vol = ms / rhos
-    rhod, pd, grd = _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
+    rhod, pd, grd, _ = _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
                                       gcode, start, pp, wall_table is not None, grad_prev)
     eps = np.zeros((nt, 3))
     if mu > 0.0 and pp[18] == 0:

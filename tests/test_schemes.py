@@ -175,18 +175,70 @@ def test_renormalised_gradient_is_exact_for_a_linear_density():
     # <grad rho>^L = L sum V (rho_b - rho_a) grad W is exact for rho linear in x, y wherever
     # L exists, the blob's edges (truncated supports) included; and the renormalised
     # diffusion vanishes there, pair by pair (the standard one does not at the edges).
+    # Without gravity: the gradient is then the density's own (with gravity, its departure
+    # from the hydrostatic profile (85), next test).
     solver, cfg, args = _blob({"scheme": "delta-sph", "delta_sph": 0.1})
     x, y = args[0], args[1]
     a, b = 3.0, -7.0
     rho = 1000.0 + a * (x - 1.0) + b * (y - 1.0)
     args = args[:4] + (rho,) + args[5:]
-    out = _rates(solver, args)
+    out = _rates(solver, args, gxb=0.0, gyb=0.0)
     np.testing.assert_allclose(out[:, 7], a, rtol=0, atol=1e-9 * abs(b))
     np.testing.assert_allclose(out[:, 8], b, rtol=0, atol=1e-9 * abs(b))
-    plain = _rates(solver, args, delta=0.0)
+    plain = _rates(solver, args, delta=0.0, gxb=0.0, gyb=0.0)
     diff = np.abs(out[:, 2] - plain[:, 2])
     standard = np.abs(_rates(solver, args, diffusion=0, gxb=0.0, gyb=0.0)[:, 2] - plain[:, 2])
     assert np.max(diff) < 1e-9 * np.max(standard)
+
+
+@pytest.mark.parametrize("c0", [5.0, 20.0])
+def test_renormalised_diffusion_keeps_taits_hydrostatic_profile(c0):
+    # The exact hydrostatic density of Tait's equation (9) under gravity, 1 m of liquid
+    # above the blob's centre: dp = -rho g dy with dp = c(rho)^2 drho gives
+    # rho = rho0 (1 + 6 g (2 - y) / c0^2)^(1/6). The renormalised diffusion
+    # compares each pair's densities through the trapezoidal rule (85), whose error is the
+    # profile's third derivative: its flux is a small fraction of the linearised hydrostatic
+    # difference's (the standard scheme's), whose error is the profile's curvature:
+    # measured 2.4e-5 (gradient) and 9e-6 (flux) at c0 = 5 m/s, 2e-6 and 5e-6 at 20 m/s.
+    solver, cfg, args = _blob({"scheme": "delta-sph", "delta_sph": 0.1})
+    x, y = args[0], args[1]
+    rho = cfg.rho0 * (1.0 + 6.0 * G * (2.0 - y) / c0 ** 2) ** (1.0 / 6.0)
+    args = args[:2] + (0.0 * x, 0.0 * y, rho) + args[5:]
+    plain = _rates(solver, args, delta=0.0, c0=c0)
+    # the gradient of the departure from (85) is (almost) nil
+    grad = _rates(solver, args, c0=c0)[:, 7:9]
+    dgrad = cfg.rho0 * G / c0 ** 2          # the profile's own gradient, for scale
+    assert np.max(np.abs(grad)) < 1e-4 * dgrad
+    pp = solver.pair_params(0.0)._replace(c0=c0)
+    out, _ = forces.evaluate(*args, False, tuple(pp), False, None, grad)
+    flux = np.abs(out[:, 2] - plain[:, 2])
+    linear = np.abs(_rates(solver, args, diffusion=0, c0=c0)[:, 2] - plain[:, 2])
+    assert np.max(linear) > 0.0
+    assert np.max(flux) < 1e-4 * np.max(linear)
+
+
+
+def test_still_tank_has_no_diffusive_flux_at_its_walls():
+    # Tank B's lattice with Tait's exact hydrostatic density (previous test) under the
+    # default scheme: the ghosts' diffusion densities continue their parents' along the
+    # profile (86), so the walls' rows and the free surface have a small fraction of the
+    # flux of the linearised comparison (the standard diffusion's). The largest is the
+    # floor row's, where the pairs' trapezoidal rule (85) meets the ghosts' exact profile:
+    # an O(r^3) difference, measured 1.5e-3 of the linearised flux at dx = 24 mm.
+    sc = load_scene("rest-b").replace(sph={"dx": 0.024})
+    cfg = sph_config(sc.tank, sc.liquid, sc.sph)
+    s = SPHSolver(cfg)
+    st = s.state
+    rho = cfg.rho0 * (1.0 + 6.0 * G * (cfg.fill_depth - st.y) / cfg.c0 ** 2) ** (1.0 / 6.0)
+    pp = s.pair_params(0.0)
+    args = (st.x, st.y, st.vx, st.vy, rho, st.m, cfg.length, cfg.height, False)
+    off, _ = forces.evaluate(*args, tuple(pp._replace(delta=0.0)), False, None, None)
+    grad = forces.evaluate(*args, tuple(pp), False, None, None)[0][:, 7:9]
+    on, _ = forces.evaluate(*args, tuple(pp), False, None, grad)
+    linear, _ = forces.evaluate(*args, tuple(pp._replace(diffusion=0)), False, None, None)
+    flux = np.abs(on[:, 2] - off[:, 2])
+    ref = np.abs(linear[:, 2] - off[:, 2])
+    assert np.max(flux) < 1e-2 * np.max(ref)
 
 
 # -------------------------------------------------------------- the hydrostatic fixes

@@ -54,9 +54,9 @@ import numba as nb
 import numpy as np
 
 from .eos import GAMMA
-from .eos import density as tait_density
 from .eos import pressure as tait_pressure
 from .ghosts import count_ghosts, ghost_velocity_gradient, make_ghosts
+from .hydrostatic import apparent_gravity, hydrostatic_weights, pair_frame, tait_continued
 from .kernels import w_and_f
 from .neighbours import build_cells
 from .renormal import (
@@ -120,24 +120,6 @@ def _core(pp):
     """The first 15 pair parameters (those of theory.md §1's terms) as a tuple."""
     return (pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], pp[8], pp[9], pp[10], pp[11],
             pp[12], pp[13], pp[14])
-
-
-@nb.njit(cache=True, inline="always")
-def _frame(pp):
-    """(b0x, b0y, omega, alpha, cmx, cmy, rot): the apparent gravity's uniform part
-    g' - A^T a_C and the rotation terms of a_e (rot: omega or alpha nonzero)."""
-    om = pp[22]
-    al = pp[23]
-    return pp[8] - pp[20], pp[9] - pp[21], om, al, pp[24], pp[25], om != 0.0 or al != 0.0
-
-
-@nb.njit(cache=True, inline="always")
-def _apparent(b0x, b0y, om, al, cmx, cmy, xm, ym):
-    """b = g' - a_e at tank point (xm, ym): a_e = A^T a_C + alpha k x r' - omega^2 r'."""
-    rx = xm - cmx
-    ry = ym - cmy
-    w2 = om * om
-    return b0x + al * ry + w2 * rx, b0y - al * rx + w2 * ry
 
 
 # Each pair loop is compiled twice: threaded (prange over particles) and serial. Below
@@ -276,9 +258,8 @@ def _ghost_params(pp, wall_table):
 
 @nb.njit(cache=True)
 def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
-    """The scheme's slot arrays (rhod, pd, hb): every slot's diffusion density and, for
-    the ``riemann`` scheme, its pressure for the dissipative flux, and each ghost's
-    hydrostatic density gradient (nt, 2) (for :func:`slosh_fmu.sph.renormal.ghost_gradients`).
+    """The scheme's slot arrays (rhod, pd): every slot's diffusion density and, for the
+    ``riemann`` scheme, its pressure for the dissipative flux.
 
     A fluid slot's are its own density and pressure. A ghost (image of particle k, tank
     point r_g) is compared through its parent continued hydrostatically with the apparent
@@ -289,14 +270,12 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
     (``field``: unused, kept for the call's form)."""
     c0 = pp[3]
     rho0 = pp[4]
-    hydro = rho0 / (c0 * c0)
-    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    b0x, b0y, om, al, cmx, cmy, rot = pair_frame(pp)
     b_tait = rho0 * c0 * c0 / GAMMA
     nt = xs.shape[0]
     riemann = pp[16] != 0
     rhod = np.empty(nt)
     pd = np.empty(nt if riemann else 1)
-    hb = np.zeros((nt, 2))
     for k in range(nt):
         o = order[k]
         if o < n:
@@ -310,53 +289,56 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
         dx = xs[k] - x[par]
         dy = ys[k] - y[par]
         if rot:
-            bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xs[k] + x[par]),
+            bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy, 0.5 * (xs[k] + x[par]),
                                0.5 * (ys[k] + y[par]))
         else:
             bx = b0x
             by = b0y
-        hb[k, 0] = hydro * bx
-        hb[k, 1] = hydro * by
         rk = rho[par]
-        r = rk / rho0
-        r2 = r * r
-        pk = b_tait * (r2 * r2 * r2 * r - 1.0) + rk * (bx * dx + by * dy)
-        rhod[k] = tait_density(max(pk, -0.99 * b_tait), rho0, c0)
+        rhod[k] = tait_continued(rk, bx * dx + by * dy, rho0, c0)
         if riemann:
-            pd[k] = pk
-    return rhod, pd, hb
+            r = rk / rho0
+            r2 = r * r
+            pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0) + rk * (bx * dx + by * dy)
+    return rhod, pd
 
 
 @nb.njit(cache=True)
-def _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds, parallel):
+def _renorm_pass(xs, ys, rhod, hw, vol, ghost, start, pp, bounds, parallel):
     """:mod:`slosh_fmu.sph.renormal`'s sums (nt, NACC) at this state: the symmetric pass."""
     acc = np.zeros((xs.shape[0], NACC))
     inv_w0 = 1.0 / pp[19] if pp[19] > 0.0 else 0.0
     if parallel:
-        renorm_sym(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14], inv_w0,
-                   bounds, acc)
+        renorm_sym(xs, ys, rhod, hw, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14],
+                   inv_w0, bounds, acc)
     else:
-        renorm_sym_serial(xs, ys, rhod, vol, ghost, start, pp[0], pp[1], pp[2], pp[13], pp[14],
-                          inv_w0, bounds, acc)
+        renorm_sym_serial(xs, ys, rhod, hw, vol, ghost, start, pp[0], pp[1], pp[2], pp[13],
+                          pp[14], inv_w0, bounds, acc)
     return acc
 
 
 @nb.njit(cache=True)
 def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gcode, start, pp,
                      field, bounds, parallel, grad_prev=None):
-    """The scheme's per-slot arrays for the pair pass: (rhod, pd, grd) of
-    :func:`scheme_slots` and the density gradients grd (nt, 2) of the renormalised
-    diffusion ((1, 2) placeholder without it): the fluid slots' from ``grad_prev``
+    """The scheme's per-slot arrays for the pair pass: (rhod, pd) of :func:`scheme_slots`,
+    the hydrostatic weights hw (nt, 2) of eq. (85)
+    (:func:`slosh_fmu.sph.hydrostatic.hydrostatic_weights`) and the gradients grd (nt, 2)
+    of the density's departure from the hydrostatic profile of the renormalised diffusion
+    (both (1, 2) placeholders without it): the fluid slots' from ``grad_prev``
     ((n, 2), input order: the gradient of the step before, which the interaction pass
     itself renews), or, without it, from :mod:`slosh_fmu.sph.renormal`'s pass at this state;
     the ghosts' from their parents."""
-    rhod, pd, hb = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
+    rhod, pd = scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field)
     nt = xs.shape[0]
-    if not (pp[7] > 0.0 and pp[15] == 1):
-        return rhod, pd, np.zeros((1, 2))
+    renorm = pp[7] > 0.0 and pp[15] == 1
+    if not (renorm or pp[19] > 0.0):
+        return rhod, pd, np.zeros((1, 2)), np.zeros((1, 2))
+    hw = hydrostatic_weights(rhod, xs, ys, pp)
+    if not renorm:
+        return rhod, pd, np.zeros((1, 2)), hw
     grd = np.zeros((nt, 2))
     if grad_prev is None:
-        acc = _renorm_pass(xs, ys, rhod, vol, ghost, start, pp, bounds, parallel)
+        acc = _renorm_pass(xs, ys, rhod, hw, vol, ghost, start, pp, bounds, parallel)
         renorm_finish(acc, ghost, False, grd, np.zeros((1, 2)))
     else:
         for k in range(nt):
@@ -364,8 +346,8 @@ def scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent, gco
             if o < n:
                 grd[k, 0] = grad_prev[o, 0]
                 grd[k, 1] = grad_prev[o, 1]
-    ghost_gradients(order, n, grd, gparent, gcode, hb[:, 0], hb[:, 1], grd)
-    return rhod, pd, grd
+    ghost_gradients(order, n, grd, gparent, gcode, grd)
+    return rhod, pd, grd, hw
 
 
 @nb.njit(cache=True)
@@ -625,7 +607,7 @@ def _interaction_block(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, 
 
 @nb.njit(cache=True)
 def _interaction_block_dsph(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
-                            start, pp, grd, rhod, out):
+                            start, pp, grd, rhod, hw, out):
     """:func:`_interaction_block` with the ``delta-sph`` scheme's renormalised density
     diffusion (slot density gradients ``grd``, the step before's) and the sums of
     :mod:`slosh_fmu.sph.renormal` for the next step's gradient (``out`` columns 7-11): the
@@ -635,7 +617,6 @@ def _interaction_block_dsph(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gh
     rs2 = rs * rs
     viscous = mu > 0.0
     use_av = alpha > 0.0
-    use_delta = delta > 0.0
     dcoef = 2.0 * delta * h * c0
     av_c = alpha * c0 * h
     eps_h2 = 0.01 * h * h
@@ -677,6 +658,8 @@ def _interaction_block_dsph(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gh
                 wfx = 0.0
                 wfy = 0.0
                 rdi = rhod[i]
+                hwxi = hw[i, 0]
+                hwyi = hw[i, 1]
                 a0 = 0.0
                 a1 = 0.0
                 a2 = 0.0
@@ -740,14 +723,15 @@ def _interaction_block_dsph(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gh
                         px += txx * gx + txy * gy
                         py += txy * gx + tyy * gy
                     dr = dvx * gx + dvy * gy
-                    dd = 0.0
-                    if use_delta:
-                        hdr = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
-                        dd = dcoef * (rdi - rhod[j] - hdr) * f
+                    # the pair's hydrostatic density difference (85); the gradients are
+                    # those of the density's departure from it
+                    hab = (hwxi + hw[j, 0]) * rx + (hwyi + hw[j, 1]) * ry
+                    hdr = hab + 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                    dd = dcoef * (rdi - rhod[j] - hdr) * f
                     bxx = -f * rx * rx
                     bxy = -f * rx * ry
                     byy = -f * ry * ry
-                    drd = rhod[j] - rdi
+                    drd = rhod[j] - rdi + hab
                     if not gi:
                         mj = ms[j]
                         vj = vol[j]
@@ -808,8 +792,8 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
     renorm = pp[15] == 1
     use_riemann = pp[16] != 0
     eta_c = pp[17] / c0
-    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
-    rhod, pd, psl, psc, grd = xt
+    b0x, b0y, om, al, cmx, cmy, rot = pair_frame(pp)
+    rhod, pd, psl, psc, grd, hw = xt
     rs2 = rs * rs
     viscous = mu > 0.0 and pp[18] == 0
     laplacian = mu > 0.0 and pp[18] == 1
@@ -950,16 +934,23 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                     dr = dvx * gx + dvy * gy
                     dd = 0.0
                     ddr = 0.0
-                    if use_delta or use_riemann:
+                    hab = 0.0
+                    if use_delta or use_riemann or acc_on:
                         if rot:
-                            bx, by = _apparent(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
-                                               0.5 * (yi + ys[j]))
+                            bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy,
+                                                      0.5 * (xi + xs[j]), 0.5 * (yi + ys[j]))
                             hdr = hydro * (bx * rx + by * ry)
                         else:
+                            bx = b0x
+                            by = b0y
                             hdr = hgx * rx + hgy * ry
+                        if acc_on:
+                            # the pair's hydrostatic density difference (85)
+                            hab = (hw[i, 0] + hw[j, 0]) * rx + (hw[i, 1] + hw[j, 1]) * ry
                         if use_delta:
                             if renorm:
-                                hdr_d = 0.5 * ((grd[i, 0] + grd[j, 0]) * rx + (grd[i, 1] + grd[j, 1]) * ry)
+                                hdr_d = hab + 0.5 * ((grd[i, 0] + grd[j, 0]) * rx
+                                                     + (grd[i, 1] + grd[j, 1]) * ry)
                             else:
                                 hdr_d = hdr
                             dd = dcoef * (rhod[i] - rhod[j] - hdr_d) * f
@@ -997,7 +988,7 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                         bxx = -f * rx * rx
                         bxy = -f * rx * ry
                         byy = -f * ry * ry
-                        drd = rhod[j] - rdi
+                        drd = rhod[j] - rdi + hab
                         if not gi:
                             vj = vol[j]
                             a0 += vj * bxx
@@ -1096,13 +1087,13 @@ def _interactions_sym(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, star
 
 
 def _interactions_sym_dsph(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
-                           bounds, grd, rhod, out):
+                           bounds, grd, rhod, hw, out):
     nblk = bounds.shape[0] - 1
     for colour in range(2):
         for b in nb.prange(nblk // 2):
             k = 2 * b + colour
             _interaction_block_dsph(bounds[k], bounds[k + 1], xs, ys, vxs, vys, rhos, pr, prc,
-                                    vol, ms, ghost, emu, start, pp, grd, rhod, out)
+                                    vol, ms, ghost, emu, start, pp, grd, rhod, hw, out)
 
 
 def _interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
@@ -1176,19 +1167,20 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
         bounds = np.array([0, ncx, ncx], np.int64)  # one block (the second is empty)
     use_riemann = pp[16] != 0
     shift_on = pp[19] > 0.0
-    b0x, b0y, om, al, cmx, cmy, rot = _frame(pp)
+    b0x, b0y, om, al, cmx, cmy, rot = pair_frame(pp)
     ext = (use_riemann or shift_on or (mu > 0.0 and pp[18] == 1)
            or (delta > 0.0 and (pp[15] == 1 or wall_table is not None or pp[20] != 0.0
                                 or pp[21] != 0.0 or rot)))
     need_acc = (delta > 0.0 and pp[15] == 1) or shift_on
     if ext:
-        rhod, pd, grd = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
+        rhod, pd, grd, hw = scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
                                          gcode, start, pp, wall_table is not None, bounds,
                                          parallel, grad_prev)
     else:
         rhod = rhos
         pd = ps
         grd = np.zeros((1, 2))
+        hw = grd
     if use_riemann:
         psc = np.empty(nt)
         for k in range(nt):
@@ -1219,12 +1211,12 @@ def evaluate(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, wall_ta
     if dsph:
         if parallel:
             interactions_sym_dsph(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
-                                  bounds, grd, rhod, out_s)
+                                  bounds, grd, rhod, hw, out_s)
         else:
             interactions_sym_dsph_serial(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu,
-                                         start, pp, bounds, grd, rhod, out_s)
+                                         start, pp, bounds, grd, rhod, hw, out_s)
     elif ext:
-        xt = (rhod, pd, ps, psc, grd)
+        xt = (rhod, pd, ps, psc, grd, hw)
         if parallel:
             interactions_sym_ext(xs, ys, vxs, vys, rhos, pr, prc, vol, ms, ghost, emu, start, pp,
                                  bounds, xt, out_s)

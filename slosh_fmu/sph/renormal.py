@@ -54,8 +54,8 @@ def _shift_weight(wv, inv_w0):
 
 
 @nb.njit(cache=True)
-def _renorm_block(xa, xb, xs, ys, rhod, vol, ghost, start, kernel, h, rs2, ncx, ncy, inv_w0,
-                  out):
+def _renorm_block(xa, xb, xs, ys, rhod, hw, vol, ghost, start, kernel, h, rs2, ncx, ncy,
+                  inv_w0, out):
     """Symmetric pass over the cells of columns [xa, xb): adds each pair's terms to both
     fluid sides (ghost-ghost pairs skipped)."""
     for cy in range(ncy):
@@ -69,6 +69,8 @@ def _renorm_block(xa, xb, xs, ys, rhod, vol, ghost, start, kernel, h, rs2, ncx, 
                 xi = xs[i]
                 yi = ys[i]
                 ri = rhod[i]
+                hwx = hw[i, 0]
+                hwy = hw[i, 1]
                 vi = vol[i]
                 a0 = 0.0
                 a1 = 0.0
@@ -101,7 +103,8 @@ def _renorm_block(xa, xb, xs, ys, rhod, vol, ghost, start, kernel, h, rs2, ncx, 
                         bxx = -f * rx * rx
                         bxy = -f * rx * ry
                         byy = -f * ry * ry
-                        dr = rhod[j] - ri
+                        # the departure from the hydrostatic profile, eq. (85)
+                        dr = rhod[j] - ri + (hwx + hw[j, 0]) * rx + (hwy + hw[j, 1]) * ry
                         sw = _shift_weight(wv, inv_w0)
                         if not gi:
                             vj = vol[j]
@@ -135,13 +138,14 @@ def _renorm_block(xa, xb, xs, ys, rhod, vol, ghost, start, kernel, h, rs2, ncx, 
                 out[i, 8] += a8
 
 
-def _renorm_sym(xs, ys, rhod, vol, ghost, start, kernel, h, rs, ncx, ncy, inv_w0, bounds, out):
+def _renorm_sym(xs, ys, rhod, hw, vol, ghost, start, kernel, h, rs, ncx, ncy, inv_w0, bounds,
+                out):
     nblk = bounds.shape[0] - 1
     for colour in range(2):
         for b in nb.prange(nblk // 2):
             k = 2 * b + colour
-            _renorm_block(bounds[k], bounds[k + 1], xs, ys, rhod, vol, ghost, start, kernel, h,
-                          rs * rs, ncx, ncy, inv_w0, out)
+            _renorm_block(bounds[k], bounds[k + 1], xs, ys, rhod, hw, vol, ghost, start, kernel,
+                          h, rs * rs, ncx, ncy, inv_w0, out)
 
 
 
@@ -207,12 +211,12 @@ renorm_sym_serial = nb.njit(cache=True)(serial_copy(_renorm_sym))
 
 
 @nb.njit(cache=True)
-def ghost_gradients(order, n, grad, gparent, gcode, hbx, hby, out):
+def ghost_gradients(order, n, grad, gparent, gcode, out):
     """Each ghost slot's density gradient from its parent's (slot order ``grad``): the
-    ghost's diffusion density is the parent's mirrored dynamic part plus the hydrostatic
-    part continued through the wall, so its gradient is M (g_parent - hb) + hb, M the
-    mirror (code 1: x flipped, 2: y flipped, 3: both), hb = rho0 b / c0^2 the hydrostatic
-    density gradient (b the apparent gravity at the ghost)."""
+    gradients are those of the density's departure from the hydrostatic profile (85), and
+    a ghost's diffusion density is its parent's continued hydrostatically through the wall,
+    so its departure is the parent's mirrored and its gradient M g_parent, M the mirror
+    (code 1: x flipped, 2: y flipped, 3: both)."""
     nt = order.shape[0]
     slot_of = np.empty(n, np.int64)
     for k in range(nt):
@@ -225,12 +229,12 @@ def ghost_gradients(order, n, grad, gparent, gcode, hbx, hby, out):
             continue
         g = o - n
         p = slot_of[gparent[g]]
-        dx = grad[p, 0] - hbx[k]
-        dy = grad[p, 1] - hby[k]
+        dx = grad[p, 0]
+        dy = grad[p, 1]
         code = gcode[g]
         if code == 1 or code == 3:
             dx = -dx
         if code == 2 or code == 3:
             dy = -dy
-        out[k, 0] = dx + hbx[k]
-        out[k, 1] = dy + hby[k]
+        out[k, 0] = dx
+        out[k, 1] = dy
