@@ -72,12 +72,16 @@ def hydrostatic_weights(rhod, xs, ys, pp):
     return psi
 
 
+#: the floor of (rho/rho0)^6 in eq. (86): the density whose Tait pressure is -0.99 P0, the
+#: floor of the ghosts' own pressure (theory.md eq. (24))
+RHO6_MIN = 0.01 ** (6.0 / 7.0)
+
+
 @nb.njit(cache=True, inline="always")
 def tait_continued(rho_k, b_dot_dr, rho0, c0):
     """Eq. (86): the hydrostatic density at a point displaced by dr from a particle of
-    density ``rho_k`` (b . dr = ``b_dot_dr``); floored at 1 % of rho0 (a point far above
-    a nearly empty column)."""
+    density ``rho_k`` (b . dr = ``b_dot_dr``), floored as the ghosts' pressure is."""
     r = rho_k / rho0
     r2 = r * r
     s = r2 * r2 * r2 + 6.0 * b_dot_dr / (c0 * c0)
-    return rho0 * max(s, 1e-12) ** (1.0 / 6.0)
+    return rho0 * max(s, RHO6_MIN) ** (1.0 / 6.0)
