@@ -54,6 +54,7 @@ import numba as nb
 import numpy as np
 
 from .eos import GAMMA
+from .eos import density as tait_density
 from .eos import pressure as tait_pressure
 from .ghosts import count_ghosts, ghost_velocity_gradient, make_ghosts
 from .hydrostatic import apparent_gravity, hydrostatic_weights, pair_frame, tait_continued
@@ -267,13 +268,16 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
     p_k + rho_k b.(r_g - r_k) and its density by the inverse of theory.md eq. (9) (theory.md §3's
     hydrostatic ghost with b in place of g'), so that a liquid in hydrostatic equilibrium
     has no diffusive flux through the walls, the wall field's plain mirrors included
-    (``field``: unused, kept for the call's form)."""
+    (``field``: unused, kept for the call's form). With the renormalised diffusion or the
+    shifting (the schemes that compare densities through eq. (85)) the density is the
+    exact profile's, eq. (86)."""
     c0 = pp[3]
     rho0 = pp[4]
     b0x, b0y, om, al, cmx, cmy, rot = pair_frame(pp)
     b_tait = rho0 * c0 * c0 / GAMMA
     nt = xs.shape[0]
     riemann = pp[16] != 0
+    exact = (pp[7] > 0.0 and pp[15] == 1) or pp[19] > 0.0
     rhod = np.empty(nt)
     pd = np.empty(nt if riemann else 1)
     for k in range(nt):
@@ -295,11 +299,17 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
             bx = b0x
             by = b0y
         rk = rho[par]
-        rhod[k] = tait_continued(rk, bx * dx + by * dy, rho0, c0)
-        if riemann:
+        bdr = bx * dx + by * dy
+        if exact:
+            rhod[k] = tait_continued(rk, bdr, rho0, c0)
+        if riemann or not exact:
             r = rk / rho0
             r2 = r * r
-            pd[k] = b_tait * (r2 * r2 * r2 * r - 1.0) + rk * (bx * dx + by * dy)
+            pk = b_tait * (r2 * r2 * r2 * r - 1.0) + rk * bdr
+            if not exact:
+                rhod[k] = tait_density(max(pk, -0.99 * b_tait), rho0, c0)
+            if riemann:
+                pd[k] = pk
     return rhod, pd
 
 
