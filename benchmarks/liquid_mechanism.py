@@ -1,7 +1,7 @@
 """Why the inviscid SPH liquid gains energy at rest, and what damps and detunes its sloshing.
 
 Tank B (L = 0.96 m, H = 1 m, d = 0.192 m), the liquid's hydrostatic lattice at rest, and
-free decay of mode 1 (5 mm, started from linear theory's velocity field). Four parts:
+free decay of mode 1 (5 mm, started from linear theory's velocity field). The parts:
 
 - ``sweep``: kinetic energy at rest over 12 s at dx = 32 and 24 mm against the kernel,
   h/dx, the wall treatment (ghost pressure vs the field), XSPH, c0, dt and the density
@@ -23,12 +23,16 @@ free decay of mode 1 (5 mm, started from linear theory's velocity field). Four p
   rest state's energy is the square lattice's rearrangement;
 - ``settling``: 60 s of free decay at 24 and 12 mm: the damping and frequency per 10 s
   window against the liquid's mean height, the volume sum m/rho and the interior's kernel
-  sum over the evolved density.
+  sum over the evolved density; the height's change against the diffusion's coefficient,
+  c0 and the standard diffusion (whose linearised hydrostatic difference settles a still
+  liquid, theory.md eq. (85));
+- ``frequency``: mode 1's frequency in free decay against dx (24, 12, 6 mm, the first 10 s)
+  and against the kernel and h at 24 mm.
 
 Writes benchmarks/results/liquid_mechanism.md, liquid_mechanism_*.csv and
 liquid_mechanism_*.png.
 
-    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay,start,settling]
+    python benchmarks/liquid_mechanism.py [--parts sweep,integrator,buckling,decay,start,settling,frequency]
                                           [--quick] [--out benchmarks/results]
 """
 
@@ -643,7 +647,7 @@ def part_settling(out: Path, quick: bool) -> list[str]:
     finish_plot(fig, ax, out / "liquid_mechanism_settling.png", "time t (s)",
                 "mean particle height change (mm)",
                 "Free decay of mode 1, tank B, default liquid: the liquid settles", 8)
-    return ["## The liquid settles as its arrangement disorders",
+    return ["## Settling in a still tank",
             "",
             f"The default liquid, 5 mm of mode 1, {duration:g} s, samples every {every:g} s. Per "
             f"window of {duration / 6:g} s: the damping ratio and frequency error of the fit "
@@ -664,8 +668,58 @@ def part_settling(out: Path, quick: bool) -> list[str]:
             "|---|---|---|---|---|", *vlines, ""]
 
 
+# ---------------------------------------------------------------------------- frequency
+FREQUENCY_DX = (0.024, 0.012, 0.006)
+FREQUENCY_KERNELS = [
+    ("Wendland C2, h = 1.5 dx (the default)", {}),
+    ("Wendland C2, h = 1.7 dx", {"h_over_dx": 1.7}),
+    ("Wendland C2, h = 2.0 dx", {"h_over_dx": 2.0}),
+    ("cubic spline, h = 1.5 dx", {"kernel": "cubic-spline", "h_over_dx": 1.5}),
+    ("Gaussian, h = 1.3 dx", {"kernel": "gaussian", "h_over_dx": 1.3}),
+    ("Gaussian, h = 1.5 dx", {"kernel": "gaussian", "h_over_dx": 1.5}),
+]
+
+
+def part_frequency(out: Path, quick: bool) -> list[str]:
+    """Mode 1's frequency in free decay against dx (the default liquid, the first 10 s) and
+    against the kernel and h at 24 mm (20 s)."""
+    dxs = FREQUENCY_DX[:2] if quick else FREQUENCY_DX
+    cases = FREQUENCY_KERNELS[:2] if quick else FREQUENCY_KERNELS
+    rows, dlines, klines = [], [], []
+    w_c = compressible_omega1(make_solver(0.024, {}).cfg.c0)
+    for dx in dxs:
+        r = decay_run(dx, {}, 10.0)
+        err = r["w"] / OMEGA1 - 1
+        rows.append([dx, "default", 10.0, r["zeta"], err, r["w_zc"] / OMEGA1 - 1, r["cpu"]])
+        dlines.append(f"| {dx * 1000:g} | {r['n']} | {100 * r['zeta']:.3f} | {100 * err:+.2f} | "
+                      f"{100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | {r['cpu']:.0f} |")
+    for label, sph in cases:
+        r = decay_run(0.024, sph, 20.0)
+        err = r["w"] / OMEGA1 - 1
+        rows.append([0.024, label, 20.0, r["zeta"], err, r["w_zc"] / OMEGA1 - 1, r["cpu"]])
+        klines.append(f"| {label} | {100 * r['zeta']:.3f} | {100 * err:+.2f} | "
+                      f"{100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | {r['cpu']:.1f} | {r['msg'][:40]} |")
+    _write_csv(out / "liquid_mechanism_frequency.csv",
+               ["dx_m", "case", "duration_s", "damping_ratio", "freq_error_fit",
+                "freq_error_zero_crossings", "cpu_s"], rows)
+    return ["## Mode 1's frequency: resolution and kernel",
+            "",
+            "Free decay of 5 mm of mode 1 (as in the decay part), the frequency error of the fit "
+            f"against linear theory (the compressible liquid's at c0 = 13.7 m/s: "
+            f"{100 * (w_c / OMEGA1 - 1):+.2f} %). Against dx: the default liquid, the first 10 s.",
+            "",
+            "| dx (mm) | particles | damping ratio (%) | frequency error, fit (%) | "
+            "frequency error, zero crossings (%) | CPU (s) |",
+            "|---|---|---|---|---|---|", *dlines, "",
+            "Against the kernel and its smoothing length: 24 mm, 20 s, the default scheme.", "",
+            "| kernel | damping ratio (%) | frequency error, fit (%) | "
+            "frequency error, zero crossings (%) | CPU (s) | outcome |",
+            "|---|---|---|---|---|---|", *klines, ""]
+
+
 PARTS = {"sweep": part_sweep, "integrator": part_integrator, "buckling": part_buckling,
-         "decay": part_decay, "start": part_start, "settling": part_settling}
+         "decay": part_decay, "start": part_start, "settling": part_settling,
+         "frequency": part_frequency}
 
 
 def main(argv=None) -> None:

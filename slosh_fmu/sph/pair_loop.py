@@ -294,7 +294,7 @@ def scheme_slots(x, y, rho, order, n, xs, ys, rhos, ghost, gparent, pp, field):
         dy = ys[k] - y[par]
         if rot:
             bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy, 0.5 * (xs[k] + x[par]),
-                               0.5 * (ys[k] + y[par]))
+                                      0.5 * (ys[k] + y[par]))
         else:
             bx = b0x
             by = b0y
@@ -951,8 +951,6 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                                                       0.5 * (xi + xs[j]), 0.5 * (yi + ys[j]))
                             hdr = hydro * (bx * rx + by * ry)
                         else:
-                            bx = b0x
-                            by = b0y
                             hdr = hgx * rx + hgy * ry
                         if acc_on:
                             # the pair's hydrostatic density difference (85)
