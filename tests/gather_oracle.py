@@ -180,7 +180,8 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
     renorm = pp[15] == 1
     use_riemann = pp[16] != 0
     eta = pp[17]
-    b0x, b0y, om, al, cmx, cmy, rot = pair_frame(pp)
+    fr = pair_frame(pp)
+    b0x, b0y, om, al, cmx, cmy, rot = fr
     rhod, pd, grd = xt
     n = xs.shape[0]
     inv = 1.0 / cell
@@ -269,15 +270,15 @@ def _interactions(xs, ys, vxs, vys, rhos, ps, ms, ghost, eps, start, pp, out, cl
                     drho += mj * (dvx * gx + dvy * gy)
                     vj = mj / rhoj
                     if rot:
-                        bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy, 0.5 * (xi + xs[j]),
-                                           0.5 * (yi + ys[j]))
+                        bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy,
+                                                  0.5 * (xi + xs[j]), 0.5 * (yi + ys[j]))
                     else:
                         bx = b0x
                         by = b0y
                     if use_delta:
                         if renorm:
                             drho_h = (hydro_difference(xi, yi, rhod[i], xs[j], ys[j], rhod[j],
-                                                       rx, ry, pair_frame(pp), rho0, c0)
+                                                       rx, ry, fr, rho0, c0)
                                       + 0.5 * ((grd[i, 0] + grd[j, 0]) * rx
                                                + (grd[i, 1] + grd[j, 1]) * ry))
                         else:
@@ -341,8 +342,9 @@ def evaluate_gather(x, y, vx, vy, rho, m, length, height, noslip, pp, parallel, 
             vxs, vys = vxv, vyv
     nt = n + ng
     vol = ms / rhos
-    rhod, pd, grd, _ = _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost, gparent,
-                                      gcode, start, pp, wall_table is not None, grad_prev)
+    rhod, pd, grd, _ = _scheme_gradients(x, y, rho, order, n, xs, ys, rhos, vol, ghost,
+                                         gparent, gcode, start, pp, wall_table is not None,
+                                         grad_prev)
     eps = np.zeros((nt, 3))
     if mu > 0.0 and pp[18] == 0:
         grad_s = np.zeros((nt, 4))

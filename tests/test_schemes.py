@@ -191,18 +191,23 @@ def test_renormalised_gradient_is_exact_for_a_linear_density():
     assert np.max(diff) < 1e-9 * np.max(standard)
 
 
+def _tait_profile(rho0, c0, depth):
+    """Tait's exact hydrostatic density under gravity at ``depth`` below the surface: dp =
+    rho g dz with dp = c(rho)^2 drho gives rho = rho0 (1 + 6 g depth / c0^2)^(1/6)."""
+    return rho0 * (1.0 + 6.0 * G * depth / c0 ** 2) ** (1.0 / 6.0)
+
+
 @pytest.mark.parametrize("c0", [5.0, 20.0])
 def test_renormalised_diffusion_keeps_taits_hydrostatic_profile(c0):
     # The exact hydrostatic density of Tait's equation (9) under gravity, 1 m of liquid
-    # above the blob's centre: dp = -rho g dy with dp = c(rho)^2 drho gives
-    # rho = rho0 (1 + 6 g (2 - y) / c0^2)^(1/6). The renormalised diffusion
+    # above the blob's centre (_tait_profile). The renormalised diffusion
     # compares each pair's densities through the trapezoidal rule (85), whose error is the
     # profile's third derivative: its flux is a small fraction of the linearised hydrostatic
     # difference's (the standard scheme's), whose error is the profile's curvature:
     # measured 2.4e-5 (gradient) and 9e-6 (flux) at c0 = 5 m/s, 2e-6 and 5e-6 at 20 m/s.
     solver, cfg, args = _blob({"scheme": "delta-sph", "delta_sph": 0.1})
     x, y = args[0], args[1]
-    rho = cfg.rho0 * (1.0 + 6.0 * G * (2.0 - y) / c0 ** 2) ** (1.0 / 6.0)
+    rho = _tait_profile(cfg.rho0, c0, 2.0 - y)
     args = args[:2] + (0.0 * x, 0.0 * y, rho) + args[5:]
     plain = _rates(solver, args, delta=0.0, c0=c0)
     # the gradient of the departure from (85) is (almost) nil
@@ -229,7 +234,7 @@ def test_still_tank_has_no_diffusive_flux_at_its_walls():
     cfg = sph_config(sc.tank, sc.liquid, sc.sph)
     s = SPHSolver(cfg)
     st = s.state
-    rho = cfg.rho0 * (1.0 + 6.0 * G * (cfg.fill_depth - st.y) / cfg.c0 ** 2) ** (1.0 / 6.0)
+    rho = _tait_profile(cfg.rho0, cfg.c0, cfg.fill_depth - st.y)
     pp = s.pair_params(0.0)
     args = (st.x, st.y, st.vx, st.vy, rho, st.m, cfg.length, cfg.height, False)
     off, _ = forces.evaluate(*args, tuple(pp._replace(delta=0.0)), False, None, None)

@@ -945,16 +945,16 @@ def _interaction_block_ext(xa, xb, xs, ys, vxs, vys, rhos, pr, prc, vol, ms, gho
                     dd = 0.0
                     ddr = 0.0
                     hab = 0.0
-                    if use_delta or use_riemann or acc_on:
+                    if acc_on:
+                        # the pair's hydrostatic density difference (85)
+                        hab = (hw[i, 0] + hw[j, 0]) * rx + (hw[i, 1] + hw[j, 1]) * ry
+                    if use_delta or use_riemann:
                         if rot:
                             bx, by = apparent_gravity(b0x, b0y, om, al, cmx, cmy,
                                                       0.5 * (xi + xs[j]), 0.5 * (yi + ys[j]))
                             hdr = hydro * (bx * rx + by * ry)
                         else:
                             hdr = hgx * rx + hgy * ry
-                        if acc_on:
-                            # the pair's hydrostatic density difference (85)
-                            hab = (hw[i, 0] + hw[j, 0]) * rx + (hw[i, 1] + hw[j, 1]) * ry
                         if use_delta:
                             if renorm:
                                 hdr_d = hab + 0.5 * ((grd[i, 0] + grd[j, 0]) * rx
