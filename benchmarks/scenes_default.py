@@ -9,7 +9,7 @@ height ratio.
 Writes benchmarks/results/scenes_default.md, scenes_default.csv and, for each sway,
 scenes_default_<scene>_eta.csv (t, eta_left SPH and linear).
 
-    python benchmarks/scenes_default.py [--scenes paper-b,rest-b] [--dx-factor 1]
+    python benchmarks/scenes_default.py [--scenes paper-b,rest-b] [--dx-factor 1] [--cfl 0.3]
 """
 
 from __future__ import annotations
@@ -57,10 +57,13 @@ def linear_comparison(scene, r, out: Path, tag: str) -> dict:
     return m
 
 
-def run_one(name: str, out: Path, dx_factor: float = 1.0, tag: str = "") -> dict:
+def run_one(name: str, out: Path, dx_factor: float = 1.0, tag: str = "",
+            cfl: float | None = None) -> dict:
     scene = load_scene(name)
     if dx_factor != 1.0:
         scene = scene.replace(sph={"dx": scene.sph.dx * dx_factor})
+    if cfl is not None:
+        scene = scene.replace(sph={"cfl": cfl})
     cpu0 = time.process_time()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SoundSpeedWarning)
@@ -86,15 +89,18 @@ def main(argv=None) -> None:
     ap.add_argument("--scenes", default="", help="comma-separated names (default: all shipped)")
     ap.add_argument("--dx-factor", type=float, default=1.0,
                     help="dx times this factor (a coarse check; the table says so)")
+    ap.add_argument("--cfl", type=float, default=None,
+                    help="every scene's acoustic CFL number (theory.md eq. (39)) instead of its own")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results"))
     args = ap.parse_args(argv)
     names = [n for n in args.scenes.split(",") if n] or list(available_scenes())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    tag = "" if args.dx_factor == 1.0 else f"_dx{args.dx_factor:g}"
+    tag = ("" if args.dx_factor == 1.0 else f"_dx{args.dx_factor:g}") + (
+        "" if args.cfl is None else f"_cfl{args.cfl:g}")
     rows = []
     for name in tqdm(names, desc="scenes", unit="scene"):
-        rows.append(run_one(name, out, args.dx_factor, tag))
+        rows.append(run_one(name, out, args.dx_factor, tag, args.cfl))
     keys = []
     for r in rows:
         keys += [k for k in r if k not in keys]
@@ -104,9 +110,11 @@ def main(argv=None) -> None:
         w.writerows(rows)
     lines = ["# The shipped scenes with their own settings", "",
              "`python benchmarks/scenes_default.py" + (f" --dx-factor {args.dx_factor:g}"
-                                                       if args.dx_factor != 1.0 else "") + "`: "
+                                                       if args.dx_factor != 1.0 else "")
+             + (f" --cfl {args.cfl:g}" if args.cfl is not None else "") + "`: "
              "each scene for its whole duration at "
              + ("its own dx" if args.dx_factor == 1.0 else f"{args.dx_factor:g} x its own dx")
+             + ("" if args.cfl is None else f", CFL {args.cfl:g}")
              + ", one thread (CPU time, `time.process_time`), automatic c0 (theory.md eqs. "
              "(10), (78)) unless the scene gives one. Max Mach: the largest speed relative to "
              "the tank over c0; Mach watch: whether it warned (Mach 0.15 or half the density "

@@ -132,7 +132,8 @@ def run_point(point: dict) -> dict:
         from slosh_fmu.cosim.run import cosimulate
         r = cosimulate(scene, master=point["scheme"], step=point["H"],
                        duration=point["duration"], fmu_dir=point["fmu_dir"], out_csv=series,
-                       wall_limit=point.get("wall_limit", True))
+                       wall_limit=point.get("wall_limit", True),
+                       wall_span=point.get("wall_span"))
         table = r.table
         extra = {"iterations": float(np.mean(table["iterations"][1:])) if len(table) > 1 else 0.0,
                  "halvings": float(np.sum(table["halvings"])),
@@ -196,6 +197,7 @@ def cell(row, err, mom) -> str:
 
 
 def main(argv=None) -> None:
+    from slosh_fmu.cosim.masters import IMPLICIT_WALL_SPAN
     from slosh_fmu.cosim.run import ensure_fmus
     from slosh_fmu.studies.sweep import run_sweep
 
@@ -206,6 +208,10 @@ def main(argv=None) -> None:
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--no-wall-limit", action="store_true",
                     help="masters without the tank-wall limit on H")
+    ap.add_argument("--wall-span", type=float, default=None,
+                    help="kappa of theory.md eq. (77) for every master (default: the "
+                    "masters' own, 1 explicit, slosh_fmu.cosim.masters.IMPLICIT_WALL_SPAN "
+                    "iterative)")
     ap.add_argument("--wall-pressure", default=None, choices=("ghost", "field"),
                     help="override every condition's [sph] wall_pressure")
     ap.add_argument("--cfl", type=float, default=None,
@@ -240,6 +246,7 @@ def main(argv=None) -> None:
             if args.cfl is not None:
                 p["sph"] = {**(p["sph"] or {}), "cfl": args.cfl}
             p.update(point_id=pid, scheme=scheme, fmu_dir=fmu_dir, wall_limit=not args.no_wall_limit,
+                     wall_span=args.wall_span,
                      series=str((series_dir / f"{pid:04d}.csv").resolve()))
             points.append(p)
     t0 = time.perf_counter()
@@ -288,9 +295,13 @@ def main(argv=None) -> None:
                f"{len(rows)} runs ({len(points)} in this call, {wall:.0f} s wall on "
                f"{args.workers or 1} worker(s)). ")
             + (f"wall_pressure = {args.wall_pressure} in every condition. " if args.wall_pressure else "")
+            + (f"cfl = {args.cfl:g} in every condition. " if args.cfl is not None else "")
             + ("Masters without the tank-wall limit. " if args.no_wall_limit else
-               "Masters with the tank-wall limit (H split into substeps of omega_w h <= 0.25; "
-               "the most substeps per step in brackets). ")
+               "Masters with the tank-wall limit (H split into substeps of omega_w h <= "
+               "0.25 kappa, theory.md eq. (77): kappa = "
+               + (f"{args.wall_span:g} for every master" if args.wall_span else
+                  f"1 for the explicit masters, {IMPLICIT_WALL_SPAN:g} for the iterative ones")
+               + "; the most substeps per step in brackets). ")
             + "Error: "
             "max |s - s_mono| / max |s_mono| (s = vx, pendulum omega) against the monolithic "
             "run of the same condition; mom: the momentum balance max |P - J| / max |J| "

@@ -74,9 +74,14 @@ def cosimulate(scene, *, master: str = "iqn-ils", step: float = 0.005,
     into the substeps a light tank's tank-wall mode needs; ``fmu_dir``: where the FMUs are
     (built there when missing or stale); ``out_csv``: also append each row to this file as
     it is computed; ``slosh_parameters``: further slosh FMU parameters by name;
-    ``master_options``: ``tol``, ``max_iter``, ``force``, ``max_halvings``.
+    ``master_options``: ``tol``, ``max_iter``, ``force``, ``max_halvings``, ``wall_span``
+    (how many times the rigid FMU's ``max_communication_step`` one substep may span,
+    theory.md eq. (77); default 1 for ``jacobi`` and ``gauss-seidel``, 4 for the iterative
+    masters).
     """
     check_choice("master", master, MASTERS)
+    if master_options.get("wall_span") is not None:
+        check_positive("wall_span", master_options["wall_span"])
     check_choice("fidelity", fidelity, tuple(FIDELITIES))
     check_choice("extrapolation", extrapolation, EXTRAPOLATIONS)
     check_positive("step", step)

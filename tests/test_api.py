@@ -144,6 +144,8 @@ def test_cosimulate_reports_an_added_mass_divergence_with_its_rows(fmu_dir):
     (lambda: slosh_fmu.cosimulate("paper-c-30N-1000kg", extrapolation="quadratic"),
      r"extrapolation = 'quadratic' is unknown; valid names are 'constant', 'linear'"),
     (lambda: slosh_fmu.cosimulate("paper-c-30N-1000kg", step=0.0), r"step = 0.0 must be > 0"),
+    (lambda: slosh_fmu.cosimulate("paper-c-30N-1000kg", wall_span=-1.0),
+     r"wall_span = -1.0 must be > 0"),
     (lambda: slosh_fmu.cosimulate(42),
      r"scene = 42 must be a Scene, a shipped scene's name or a path"),
     (lambda: slosh_fmu.simulate(3.5), r"scene = 3.5 must be a Scene"),

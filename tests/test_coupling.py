@@ -12,6 +12,7 @@ import pytest
 
 from shared_fmus import shared_fmu_dir  # noqa: F401  (the fixture fmu_dir)
 
+from slosh_fmu.cosim.masters import IMPLICIT_WALL_SPAN
 from slosh_fmu.cosim.run import cosimulate
 from slosh_fmu.errors import CouplingWarning, ParameterError
 from slosh_fmu.scene.loader import load_scene
@@ -81,17 +82,18 @@ def test_unknown_master_is_refused(fmu_dir):
 def test_tank_wall_limit_keeps_iqn_ils_right_for_a_light_tank(fmu_dir):
     """Tank B's liquid (184 kg/m) in a 1.84 kg/m tank (m_liq / m = 100) pushed by 30 N,
     dx = 48 mm, 0.3 s. The tank rattles against the liquid's wall layer at omega_w =
-    sqrt(k_x / m) = 1650 rad/s; with the exchange held over H = 5 ms (omega_w H = 8)
+    sqrt(k_x / m) = 2920 rad/s; with the exchange held over H = 5 ms (omega_w H = 15)
     IQN-ILS converges (or, where a sweep is discarded, ends the step with its best
-    iterate), yet to a tank that follows the liquid's acoustic ringing: its velocity is off the linear model's by 75 times the model's amplitude
-    (measured; asserted: more than the amplitude). With the master's tank-wall limit
-    (33 substeps of omega_w h <= 0.25) it is the monolithic solver's answer: the two
-    differ by 2.1e-5 of the amplitude (measured; regression guard 1e-4: two O(h)
-    discretisations with the same step, h = 0.15 ms), and both by 3.5 % from the linear
-    mechanical model (the SPH liquid at 4 layers; regression guard 5 %, as
+    iterate), yet to a tank that follows the liquid's acoustic ringing: its velocity is off
+    the linear model's by 29 times the model's amplitude (measured; asserted: more than
+    the amplitude). With the master's tank-wall limit
+    (theory.md eq. (77): 15 substeps of omega_w h <= 0.25 kappa = 1) it is the monolithic
+    solver's answer: the two differ by 2.0e-5 of the amplitude (measured; 1.0e-5 with
+    kappa = 1, 59 substeps; regression guard 1e-4: two O(h) discretisations), and both by
+    2.0 % from the linear mechanical model (the SPH liquid at 4 layers; regression guard 5 %, as
     test_monolithic's 2.9 % over 0.5 s). The explicit Gauss-Seidel master is not saved by
     the limit: m0 / m ~ 20 is past its added-mass limit (r > 1, tests/test_masters), and
-    its tank rattles by 12 times the amplitude (measured)."""
+    its tank rattles by 6.9 times the amplitude (measured)."""
     from slosh_fmu.simulation.monolithic import MonolithicSolver, simulate_coupled
     from slosh_fmu.theory.references import coupled_references
 
@@ -105,7 +107,8 @@ def test_tank_wall_limit_keeps_iqn_ils_right_for_a_light_tank(fmu_dir):
     omega_w = MonolithicSolver.from_scene(scene).tank_wall_omega
     for lim, r in runs.items():
         assert r.success, r.message
-        assert r.table["substeps"][-1] == (math.ceil(0.005 * omega_w / 0.25 - 1e-9) if lim else 1)
+        assert r.table["substeps"][-1] == (
+            math.ceil(0.005 * omega_w / (0.25 * IMPLICIT_WALL_SPAN) - 1e-9) if lim else 1)
     # with the limit: converged at every step. Without it the interface map is rough (the
     # tank rings with the wall layer) and a sweep may be discarded, the step then finished
     # with its best iterate (the master's safeguard), so no bound on its residual.
@@ -126,7 +129,7 @@ def test_main_job_scene_co_simulates_as_the_monolithic_solver(fmu_dir):
     """The README's main job (paper-c-30N-100kg with the default liquid, IQN-ILS, H = 5 ms)
     at dx = 48 mm instead of 12 mm, its first 2.5 s (the peak push and the first sloshing
     periods; the whole 10 s at 12 mm is the benchmark's), split by the tank-wall limit into
-    ceil(omega_w H / 0.25) substeps, with the ringing watch quiet, and the tank's velocity
+    ceil(omega_w H / (0.25 kappa)) substeps (theory.md eq. (77), kappa = 4), with the ringing watch quiet, and the tank's velocity
     that of the monolithic solver at the same dx (an independent code path: one process,
     liquid and tank in the same half steps). Bound: each substep the tank takes the
     converged load F~ while the liquid's momentum changes by its own F, within the residual
@@ -146,7 +149,7 @@ def test_main_job_scene_co_simulates_as_the_monolithic_solver(fmu_dir):
     T = r.table
     omega_w = MonolithicSolver.from_scene(scene).tank_wall_omega
     assert T["time"][-1] == pytest.approx(duration)
-    assert T["substeps"].max() == math.ceil(0.005 * omega_w / 0.25 - 1e-9)
+    assert T["substeps"].max() == math.ceil(0.005 * omega_w / (0.25 * IMPLICIT_WALL_SPAN) - 1e-9)
     tol = 1e-6   # the master's default
     assert T["residual"].max() <= tol
     mono = simulate_coupled(scene, duration=duration).table

@@ -23,9 +23,11 @@ over H grows once omega_w H is not small, whatever the master (the iterative one
 but to a tank that follows the liquid's acoustic ringing within each step). With
 ``wall_limit`` (default) the master connects the slosh FMU's ``wall_stiffness_*`` outputs to
 the rigid FMU's inputs of those names and splits each communication step into the fewest equal
-substeps no longer than the rigid FMU's ``max_communication_step`` (omega_w H <= 0.25, the
-monolithic solver's own limit); rows stay on the t0 + n H grid, the ``substeps`` column says
-how many were taken. FMUs without these variables are coupled as before.
+substeps no longer than ``wall_span`` times the rigid FMU's ``max_communication_step``
+(omega_w h <= 0.25 kappa: kappa = 1 for the explicit masters, whose one-step-late exchange
+feeds the mode, :data:`IMPLICIT_WALL_SPAN` = 4 for the iterative ones, which take it
+implicitly); rows stay on the t0 + n H grid, the ``substeps`` column says how many were
+taken. FMUs without these variables are coupled as before.
 
 Exchanged force: the step-averaged slosh load ``slosh_F*_mean`` (impulse over the last step
 divided by H: free of aliased acoustic noise, momentum-exact when exchanged) or, with
@@ -57,6 +59,10 @@ from .handle import FMUHandle
 from .watch import RingingWatch
 
 MASTERS = ("jacobi", "gauss-seidel", "iterative", "aitken", "iqn-ils")
+EXPLICIT = ("jacobi", "gauss-seidel")
+#: kappa of theory.md eq. (77) for the iterative masters: a substep may span this many
+#: times the rigid FMU's max_communication_step (the explicit masters: 1)
+IMPLICIT_WALL_SPAN = 4.0
 EXTRAPOLATIONS = ("constant", "linear")
 IQN_COLUMNS = 9  # secant pairs IQN-ILS keeps, this step's and earlier steps' (3 unknowns)
 #: most substeps the tank-wall limit may split one communication step into
@@ -105,7 +111,8 @@ class Master:
     def __init__(self, slosh: FMUHandle, rigid: FMUHandle, step: float,
                  master: str = "gauss-seidel", extrapolation: str = "constant", force: str = "mean",
                  tol: float = 1e-6, max_iter: int = 30, relaxation: float = 0.5,
-                 max_halvings: int = 3, wall_limit: bool = True):
+                 max_halvings: int = 3, wall_limit: bool = True,
+                 wall_span: float | None = None):
         check_choice("master", master, MASTERS)
         check_choice("extrapolation", extrapolation, EXTRAPOLATIONS)
         check_positive("step", step)
@@ -122,10 +129,16 @@ class Master:
         #: the tank-wall limit (module docstring), when both FMUs have its variables
         self.wall_limit = bool(wall_limit) and all(n in slosh.variables for n in STIFFNESS) \
             and all(n in rigid.variables for n in STIFFNESS + ("max_communication_step",))
+        #: kappa of eq. (77): how many times the rigid FMU's max_communication_step one
+        #: substep may span (the iterative masters take the tank-wall mode implicitly)
+        self.wall_span = (float(wall_span) if wall_span is not None else
+                          1.0 if master in EXPLICIT else IMPLICIT_WALL_SPAN)
+        check_positive("wall_span", self.wall_span)
 
     def _wall_substeps(self, t, h) -> int:
-        """The fewest equal substeps of [t, t + h] no longer than the rigid FMU's
-        ``max_communication_step`` (1 without the tank-wall limit)."""
+        """The fewest equal substeps of [t, t + h] no longer than ``wall_span`` times the
+        rigid FMU's ``max_communication_step`` (theory.md eq. (77); 1 without the tank-wall
+        limit)."""
         if not self.wall_limit:
             return 1
         limit = float(self.rigid.get(("max_communication_step",))[0])
@@ -133,7 +146,7 @@ class Master:
             raise CouplingError(f"at t = {t:.6g} s the rigid FMU's max_communication_step = "
                                 f"{limit!r}; it must be a number > 0 (check the slosh FMU's "
                                 f"wall_stiffness outputs {self.slosh.get(STIFFNESS).tolist()})")
-        n = max(1, math.ceil(h / limit - 1e-9))
+        n = max(1, math.ceil(h / (self.wall_span * limit) - 1e-9))
         if n > MAX_WALL_SUBSTEPS:
             raise CouplingError(f"at t = {t:.6g} s the tank-wall limit max_communication_step = "
                                 f"{limit:.3g} s would split H = {h:.3g} s into {n} substeps, "
@@ -325,7 +338,7 @@ class Master:
                     ts = t + j * hs
                     if j > 0:
                         kin = self.rigid.get(KINEMATICS)
-                    if self.master in ("jacobi", "gauss-seidel"):
+                    if self.master in EXPLICIT:
                         ok, its, r = self._explicit(ts, hs, kin)
                     else:
                         ok, its, r = self._implicit(ts, hs, kin)

@@ -75,7 +75,8 @@ def ensure_fmus(fmu_dir="dist", names=FMU_NAMES) -> tuple[Path, ...]:
 def cosimulate_fmus(slosh_fmu, slosh_parameters: dict, rigid_fmu, rigid_parameters: dict, *,
                     duration: float, master="iqn-ils", step=0.005, extrapolation="constant",
                     force="mean", tol=1e-6, max_iter=30, progress=False, out_csv=None,
-                    max_halvings=3, wall_limit=True, rigid_instance="rigid") -> CosimResult:
+                    max_halvings=3, wall_limit=True, wall_span=None,
+                    rigid_instance="rigid") -> CosimResult:
     """Run SloshTank.fmu (``slosh_fmu``, a path) with ``slosh_parameters`` on the FMU
     ``rigid_fmu`` (any FMU with the rigid tank's kinematic outputs and slosh-load inputs)
     with ``rigid_parameters``, under ``master`` for ``duration`` s; the other arguments are
@@ -88,7 +89,8 @@ def cosimulate_fmus(slosh_fmu, slosh_parameters: dict, rigid_fmu, rigid_paramete
         raise
     try:
         m = Master(slosh, rigid, step, master=master, extrapolation=extrapolation, force=force,
-                   tol=tol, max_iter=max_iter, max_halvings=max_halvings, wall_limit=wall_limit)
+                   tol=tol, max_iter=max_iter, max_halvings=max_halvings, wall_limit=wall_limit,
+                   wall_span=wall_span)
         return m.run(duration, progress=progress, out_csv=out_csv)
     finally:
         slosh.close()
@@ -98,7 +100,7 @@ def cosimulate_fmus(slosh_fmu, slosh_parameters: dict, rigid_fmu, rigid_paramete
 def cosimulate(scene, *, master="iqn-ils", step=0.005, duration=None, fmu_dir="dist",
                extrapolation="constant", force="mean", tol=1e-6, max_iter=30,
                progress=False, out_csv=None, max_halvings=3, slosh_parameters=None,
-               wall_limit=True) -> CosimResult:
+               wall_limit=True, wall_span=None) -> CosimResult:
     """Run a coupled scene as a co-simulation of the two FMUs under ``master``; with
     ``out_csv`` the rows are appended to that file as they are computed (:meth:`Master.run`).
     ``slosh_parameters`` override the slosh FMU's parameters from the scene (for example
@@ -111,4 +113,5 @@ def cosimulate(scene, *, master="iqn-ils", step=0.005, duration=None, fmu_dir="d
                            duration=scene.duration if duration is None else duration,
                            master=master, step=step, extrapolation=extrapolation, force=force,
                            tol=tol, max_iter=max_iter, progress=progress, out_csv=out_csv,
-                           max_halvings=max_halvings, wall_limit=wall_limit)
+                           max_halvings=max_halvings, wall_limit=wall_limit,
+                           wall_span=wall_span)
