@@ -28,8 +28,9 @@ import math
 import numpy as np
 import pytest
 
-from slosh_fmu.cosim.in_process import scene_models
+from slosh_fmu.cosim.in_process import RigidModelHandle, SloshModelHandle, scene_models
 from slosh_fmu.cosim.masters import Master
+from slosh_fmu.errors import ParameterError
 from slosh_fmu.fmi.variables import KINEMATICS, LOADS, RIGID_LOAD_INPUTS, STIFFNESS
 from slosh_fmu.mechanics.frame import Kinematics
 from slosh_fmu.scene.loader import load_scene
@@ -252,3 +253,25 @@ def test_linear_extrapolation_destabilises_gauss_seidel_above_one_third():
     # its next order (the test above): within 10 % of max |a*| r H / (1 + r)
     scale = (1 / 3) * h * F0 / (mass + M_LIQ)
     assert np.max(np.abs(const["vx"] - ref["vx"])) < 1.1 * scale
+
+
+def test_tank_wall_substeps_take_kappa_times_the_limit_for_the_iterative_masters():
+    """theory.md eq. (77): n_sub = ceil(H / (kappa H_max)), kappa = 1 for the explicit masters
+    (their one-step-late exchange feeds the tank-wall mode), 4 for the iterative ones, or the
+    ``wall_span`` given. H_max is the rigid model's own max_communication_step for the slosh
+    model's wall stiffness (paper case C's 100 kg/m tank, dx = 48 mm)."""
+    scene = load_scene("paper-c-30N-100kg").replace(sph={"dx": 0.048})
+    slosh, rigid = scene_models(scene, "sph")
+    s, r = SloshModelHandle(slosh), RigidModelHandle(rigid)
+    r.set(STIFFNESS, s.get(STIFFNESS))
+    h_max = float(r.get(("max_communication_step",))[0])
+    H = 0.005
+    assert 1.0 < H / h_max < 100.0
+    expected = {"jacobi": 1.0, "gauss-seidel": 1.0, "iterative": 4.0, "aitken": 4.0, "iqn-ils": 4.0}
+    for master, kappa in expected.items():
+        m = Master(s, r, H, master=master)
+        assert m._wall_substeps(0.0, H) == math.ceil(H / (kappa * h_max) - 1e-9)
+    assert Master(s, r, H, master="iqn-ils", wall_span=1.0)._wall_substeps(0.0, H) \
+        == math.ceil(H / h_max - 1e-9)
+    with pytest.raises(ParameterError, match=r"wall_span = 0.0 must be > 0"):
+        Master(s, r, H, master="iqn-ils", wall_span=0.0)
