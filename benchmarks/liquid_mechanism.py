@@ -680,12 +680,34 @@ FREQUENCY_KERNELS = [
 ]
 
 
+#: (label, initial amplitude of mode 1, start): what the frequency error does not depend on
+FREQUENCY_STARTS = [
+    ("the hydrostatic lattice, 5 mm (the default)", 0.005, None),
+    ("the hydrostatic lattice, 2.5 mm", 0.0025, None),
+    ("jittered 5 % dx and damped 8 s at 5/s, 5 mm", 0.005, "relaxed"),
+]
+
+
+def decay_from(dx, amplitude, start, duration):
+    """Free decay of mode 1 from the default liquid's lattice or from the damped, relaxed
+    arrangement of :func:`damped_relaxation`."""
+    s = make_solver(dx, {})
+    if start == "relaxed":
+        s = damped_relaxation(s, 8.0, 5.0, 0.05)
+    start_mode(s, amplitude)
+    t, q, msg, cpu = run_series(s, duration, 0.01, modal_amplitude)
+    (a, zeta, w, p), w_zc = fit_decay(t, q)
+    return dict(zeta=zeta, w=w, w_zc=w_zc, msg=msg, cpu=cpu)
+
+
 def part_frequency(out: Path, quick: bool) -> list[str]:
-    """Mode 1's frequency in free decay against dx (the default liquid, the first 10 s) and
-    against the kernel and h at 24 mm (20 s)."""
+    """Mode 1's frequency in free decay against dx (the default liquid, the first 10 s),
+    against the kernel and h at 24 mm (20 s), and against the amplitude and the starting
+    arrangement at 24 mm (20 s)."""
     dxs = FREQUENCY_DX[:2] if quick else FREQUENCY_DX
     cases = FREQUENCY_KERNELS[:2] if quick else FREQUENCY_KERNELS
-    rows, dlines, klines = [], [], []
+    starts = FREQUENCY_STARTS[:1] if quick else FREQUENCY_STARTS
+    rows, dlines, klines, slines = [], [], [], []
     w_c = compressible_omega1(make_solver(0.024, {}).cfg.c0)
     for dx in dxs:
         r = decay_run(dx, {}, 10.0)
@@ -699,6 +721,12 @@ def part_frequency(out: Path, quick: bool) -> list[str]:
         rows.append([0.024, label, 20.0, r["zeta"], err, r["w_zc"] / OMEGA1 - 1, r["cpu"]])
         klines.append(f"| {label} | {100 * r['zeta']:.3f} | {100 * err:+.2f} | "
                       f"{100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | {r['cpu']:.1f} | {r['msg'][:40]} |")
+    for label, amplitude, start in starts:
+        r = decay_from(0.024, amplitude, start, 20.0)
+        err = r["w"] / OMEGA1 - 1
+        rows.append([0.024, label, 20.0, r["zeta"], err, r["w_zc"] / OMEGA1 - 1, r["cpu"]])
+        slines.append(f"| {label} | {100 * r['zeta']:.3f} | {100 * err:+.2f} | "
+                      f"{100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | {r['msg'][:40]} |")
     _write_csv(out / "liquid_mechanism_frequency.csv",
                ["dx_m", "case", "duration_s", "damping_ratio", "freq_error_fit",
                 "freq_error_zero_crossings", "cpu_s"], rows)
@@ -714,7 +742,12 @@ def part_frequency(out: Path, quick: bool) -> list[str]:
             "Against the kernel and its smoothing length: 24 mm, 20 s, the default scheme.", "",
             "| kernel | damping ratio (%) | frequency error, fit (%) | "
             "frequency error, zero crossings (%) | CPU (s) | outcome |",
-            "|---|---|---|---|---|---|", *klines, ""]
+            "|---|---|---|---|---|---|", *klines, "",
+            "Against the amplitude and the starting arrangement: 24 mm, 20 s, the default "
+            "liquid.", "",
+            "| start | damping ratio (%) | frequency error, fit (%) | "
+            "frequency error, zero crossings (%) | outcome |",
+            "|---|---|---|---|---|", *slines, ""]
 
 
 PARTS = {"sweep": part_sweep, "integrator": part_integrator, "buckling": part_buckling,
