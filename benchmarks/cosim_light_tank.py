@@ -10,9 +10,15 @@ the largest velocity, the rms of the tank acceleration's ringing (its part above
 running mean) per second, the ringing watch's first warning (theory.md eq. (84)) and the
 wall time.
 
-    python benchmarks/cosim_light_tank.py [--dx 0.032] [--duration 10]
+A second table: IQN-ILS with substeps of kappa = 1, 2, 4 (the default), 8 times the
+rigid FMU's max_communication_step (theory.md eq. (77)) and with one exchange per
+communication step, against the same monolithic run: the largest velocity difference and
+the CPU time (theory.md §8.4 quotes it).
 
-writes benchmarks/results/cosim_light_tank.{md,csv,png} (docs/liquid.md quotes them).
+    python benchmarks/cosim_light_tank.py [--dx 0.032] [--duration 10] [--spans-only]
+
+writes benchmarks/results/cosim_light_tank.{md,csv,png} (docs/liquid.md quotes them; not
+with --spans-only) and cosim_light_tank_spans_<dx in mm>mm.{md,csv}.
 """
 
 from __future__ import annotations
@@ -56,15 +62,67 @@ def ringing(t, a) -> np.ndarray:
                      for s in range(int(t[-1]))])
 
 
+#: IQN-ILS's substep span kappa of theory.md eq. (77); None: one exchange per step
+SPANS = (1.0, 2.0, 4.0, 8.0, None)
+
+
+def spans(base, dx: float, duration: float, out: Path) -> None:
+    """IQN-ILS at H = 5 ms with each substep span of :data:`SPANS` against the monolithic
+    run: cosim_light_tank_spans_<dx>mm.{md,csv}."""
+    scene = base.replace(sph=liquid("delta-sph", dx))
+    ref = simulate(scene, duration=duration).table
+    rows = []
+    for span in tqdm(SPANS, desc="substep span", unit="run"):
+        slosh, rigid = scene_models(scene, "sph", **liquid("delta-sph", dx))
+        m = Master(SloshModelHandle(slosh), RigidModelHandle(rigid), 0.005, master="iqn-ils",
+                   max_halvings=0, wall_limit=span is not None, wall_span=span)
+        c0 = time.process_time()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = m.run(duration)
+        cpu = time.process_time() - c0
+        T = r.table
+        v = np.interp(ref["time"], T["time"], T["vx"])
+        rows.append(dict(kappa="" if span is None else span, substeps=int(T["substeps"].max()),
+                         completed=r.success,
+                         velocity_difference=float(np.max(np.abs(v - ref["vx"]))
+                                                   / np.max(np.abs(ref["vx"]))),
+                         cpu_s=cpu))
+    tag = f"_{1000 * dx:g}mm"
+    with open(out / f"cosim_light_tank_spans{tag}.csv", "w") as f:
+        f.write(",".join(rows[0]) + "\n")
+        for row in rows:
+            f.write(",".join(str(row[k]) for k in row) + "\n")
+    lines = ["# IQN-ILS on a light tank against the substep span", "",
+             f"Paper case C, 100 kg/m, dx = {1000 * dx:g} mm, {duration:g} s, H = 5 ms, in one "
+             "process, against the monolithic solver with the same liquid; substeps of kappa "
+             "times the rigid FMU's max_communication_step (theory.md eq. (77)), or one "
+             "exchange per step. CPU time, one thread. Rerun: `python "
+             f"benchmarks/cosim_light_tank.py --dx {dx:g} --duration {duration:g} --spans-only`.",
+             "", "| kappa | substeps per H | largest velocity difference / largest velocity | "
+             "CPU (s) | CPU / kappa = 1's |", "|---|---|---|---|---|"]
+    for row in rows:
+        lines.append(f"| {row['kappa'] if row['kappa'] != '' else 'one exchange per step'} | "
+                     f"{row['substeps']} | {100 * row['velocity_difference']:.2g} % | "
+                     f"{row['cpu_s']:.1f} | {row['cpu_s'] / rows[0]['cpu_s']:.2f} |")
+    (out / f"cosim_light_tank_spans{tag}.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--dx", type=float, default=0.032)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--out", default=str(OUT))
+    ap.add_argument("--spans-only", action="store_true",
+                    help="only the second table (IQN-ILS against the substep span kappa)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     base = load_scene("paper-c-30N-100kg")
+    spans(base, args.dx, args.duration, out)
+    if args.spans_only:
+        return
     mono = {}
     rows, curves = [], {}
     for label, scheme, master, H in tqdm(RUNS, desc="light tank", unit="run"):
