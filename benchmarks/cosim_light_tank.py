@@ -66,9 +66,9 @@ def ringing(t, a) -> np.ndarray:
 SPANS = (1.0, 2.0, 4.0, 8.0, None)
 
 
-def spans(base, dx: float, duration: float, out: Path) -> None:
+def spans(base, dx: float, duration: float, out: Path):
     """IQN-ILS at H = 5 ms with each substep span of :data:`SPANS` against the monolithic
-    run: cosim_light_tank_spans_<dx>mm.{md,csv}."""
+    run: cosim_light_tank_spans_<dx>mm.{md,csv}. Returns the monolithic run's table."""
     scene = base.replace(sph=liquid("delta-sph", dx))
     ref = simulate(scene, duration=duration).table
     rows = []
@@ -107,6 +107,7 @@ def spans(base, dx: float, duration: float, out: Path) -> None:
                      f"{row['cpu_s']:.1f} | {row['cpu_s'] / rows[0]['cpu_s']:.2f} |")
     (out / f"cosim_light_tank_spans{tag}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    return ref
 
 
 def main(argv=None) -> None:
@@ -120,10 +121,10 @@ def main(argv=None) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     base = load_scene("paper-c-30N-100kg")
-    spans(base, args.dx, args.duration, out)
+    ref = spans(base, args.dx, args.duration, out)
     if args.spans_only:
         return
-    mono = {}
+    mono = {"delta-sph": ref}   # the same scene and liquid as the spans' reference
     rows, curves = [], {}
     for label, scheme, master, H in tqdm(RUNS, desc="light tank", unit="run"):
         scene = base.replace(sph=liquid(scheme, args.dx))

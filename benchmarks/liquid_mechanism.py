@@ -415,8 +415,12 @@ def part_buckling(out: Path, quick: bool) -> list[str]:
 
 
 # -------------------------------------------------------------------------------- decay
-def decay_run(dx, sph, duration, amplitude=0.005, bar=None):
+def decay_run(dx, sph, duration, amplitude=0.005, bar=None, relaxed=False):
+    """Free decay of mode 1 from the hydrostatic lattice or, ``relaxed``, from the damped,
+    relaxed arrangement of :func:`damped_relaxation`."""
     s = make_solver(dx, sph)
+    if relaxed:
+        s = damped_relaxation(s, 8.0, 5.0, 0.05)
     start_mode(s, amplitude)
     t, q, msg, cpu = run_series(s, duration, 0.01, modal_amplitude, bar)
     (a, zeta, w, p), w_zc = fit_decay(t, q)
@@ -680,24 +684,13 @@ FREQUENCY_KERNELS = [
 ]
 
 
-#: (label, initial amplitude of mode 1, start): what the frequency error does not depend on
+#: (label, initial amplitude of mode 1, relaxed start): what the frequency error does not
+#: depend on
 FREQUENCY_STARTS = [
-    ("the hydrostatic lattice, 5 mm (the default)", 0.005, None),
-    ("the hydrostatic lattice, 2.5 mm", 0.0025, None),
-    ("jittered 5 % dx and damped 8 s at 5/s, 5 mm", 0.005, "relaxed"),
+    ("the hydrostatic lattice, 5 mm (the default)", 0.005, False),
+    ("the hydrostatic lattice, 2.5 mm", 0.0025, False),
+    ("jittered 5 % dx and damped 8 s at 5/s, 5 mm", 0.005, True),
 ]
-
-
-def decay_from(dx, amplitude, start, duration):
-    """Free decay of mode 1 from the default liquid's lattice or from the damped, relaxed
-    arrangement of :func:`damped_relaxation`."""
-    s = make_solver(dx, {})
-    if start == "relaxed":
-        s = damped_relaxation(s, 8.0, 5.0, 0.05)
-    start_mode(s, amplitude)
-    t, q, msg, cpu = run_series(s, duration, 0.01, modal_amplitude)
-    (a, zeta, w, p), w_zc = fit_decay(t, q)
-    return dict(zeta=zeta, w=w, w_zc=w_zc, msg=msg, cpu=cpu)
 
 
 def part_frequency(out: Path, quick: bool) -> list[str]:
@@ -721,8 +714,8 @@ def part_frequency(out: Path, quick: bool) -> list[str]:
         rows.append([0.024, label, 20.0, r["zeta"], err, r["w_zc"] / OMEGA1 - 1, r["cpu"]])
         klines.append(f"| {label} | {100 * r['zeta']:.3f} | {100 * err:+.2f} | "
                       f"{100 * (r['w_zc'] / OMEGA1 - 1):+.2f} | {r['cpu']:.1f} | {r['msg'][:40]} |")
-    for label, amplitude, start in starts:
-        r = decay_from(0.024, amplitude, start, 20.0)
+    for label, amplitude, relaxed in starts:
+        r = decay_run(0.024, {}, 20.0, amplitude, relaxed=relaxed)
         err = r["w"] / OMEGA1 - 1
         rows.append([0.024, label, 20.0, r["zeta"], err, r["w_zc"] / OMEGA1 - 1, r["cpu"]])
         slines.append(f"| {label} | {100 * r['zeta']:.3f} | {100 * err:+.2f} | "

@@ -299,7 +299,7 @@ def main(argv=None) -> None:
             + ("Masters without the tank-wall limit. " if args.no_wall_limit else
                "Masters with the tank-wall limit (H split into substeps of omega_w h <= "
                "0.25 kappa, theory.md eq. (77): kappa = "
-               + (f"{args.wall_span:g} for every master" if args.wall_span else
+               + (f"{args.wall_span:g} for every master" if args.wall_span is not None else
                   f"1 for the explicit masters, {IMPLICIT_WALL_SPAN:g} for the iterative ones")
                + "; the most substeps per step in brackets). ")
             + "Error: "
